@@ -1,0 +1,49 @@
+"""parvo: the OpenGL graphics pipeline in Python, on any CPU.
+
+    prog = parvo.Program(vertex=my_vertex, fragment=my_fragment)
+    fb = parvo.Framebuffer(256, 256).clear(color=(0, 0, 0, 1))
+    parvo.draw(fb, prog, attributes={"position": P}, indices=tris, uniforms={"mvp": M},
+               depth_test="less")
+    fb.save("out.png")
+
+One module per stage of the pipeline: :mod:`parvo.vertex`, :mod:`parvo.assembly`,
+:mod:`parvo.clipping`, :mod:`parvo.rasterization`, :mod:`parvo.interpolation`,
+:mod:`parvo.fragment`, :mod:`parvo.per_fragment`; around them :mod:`parvo.transforms`,
+:mod:`parvo.framebuffer`, :mod:`parvo.state` and :mod:`parvo.program`.
+"""
+
+from importlib import import_module
+
+from .errors import ParvoError, ShaderError, ShapeError, StateError
+from .framebuffer import Framebuffer
+from .program import Program
+from .state import Blend
+
+__version__ = "0.1.0"
+
+# Names that need Numba load on first use, so ``import parvo`` stays fast.
+_LAZY = {
+    "draw": "pipeline",
+    "DrawStats": "pipeline",
+    "dFdx": "interpolation",
+    "dFdy": "interpolation",
+    "dFdxFine": "interpolation",
+    "dFdyFine": "interpolation",
+    "dFdxCoarse": "interpolation",
+    "dFdyCoarse": "interpolation",
+    "fwidth": "interpolation",
+    "fwidthCoarse": "interpolation",
+}
+
+__all__ = ["ParvoError", "ShapeError", "StateError", "ShaderError", "Framebuffer", "Program",
+           "Blend", "transforms", *_LAZY]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    if name == "transforms":
+        return import_module(".transforms", __name__)
+    raise AttributeError(f"module 'parvo' has no attribute {name!r}")

@@ -1,0 +1,132 @@
+"""Per-fragment operation kernels: depth test, blending, colour and depth writes (§17.3).
+
+The colour buffer holds values in [0, 1] like GL's normalized (UNORM) buffers: the shader's
+colour is clamped before blending and the blended result is clamped again (§17.3.6).
+"""
+
+import numpy as np
+from numba import njit, prange
+
+from .raster import depth_passes
+
+
+@njit(cache=True, inline="always")
+def _clamp01(v):
+    if v != v:  # NaN: GL leaves it undefined; parvo writes 0.
+        return 0.0
+    return min(max(v, 0.0), 1.0)
+
+
+@njit(cache=True, inline="always")
+def _factor(code, c, s, d, sa, da, const, ca):
+    """Blend factor for channel c (table 17.2); s, d: source, destination RGBA."""
+    if code == 0:
+        return 0.0
+    if code == 1:
+        return 1.0
+    if code == 2:
+        return s[c]
+    if code == 3:
+        return 1.0 - s[c]
+    if code == 4:
+        return d[c]
+    if code == 5:
+        return 1.0 - d[c]
+    if code == 6:
+        return sa
+    if code == 7:
+        return 1.0 - sa
+    if code == 8:
+        return da
+    if code == 9:
+        return 1.0 - da
+    if code == 10:
+        return const[c]
+    if code == 11:
+        return 1.0 - const[c]
+    if code == 12:
+        return ca
+    if code == 13:
+        return 1.0 - ca
+    # src_alpha_saturate: (f, f, f, 1), f = min(As, 1 - Ad).
+    return 1.0 if c == 3 else min(sa, 1.0 - da)
+
+
+@njit(cache=True, inline="always")
+def _equation(code, s, d, fs, fd):
+    """Blend equation (table 17.1); min and max ignore the factors."""
+    if code == 0:
+        return s * fs + d * fd
+    if code == 1:
+        return s * fs - d * fd
+    if code == 2:
+        return d * fd - s * fs
+    if code == 3:
+        return min(s, d)
+    return max(s, d)
+
+
+@njit(cache=True, parallel=True)
+def write_visible(color, qx, qy, qmask, q0, q1, rgba, cmask):
+    """Opaque path: write each covered fragment's colour (pixels have one writer each)."""
+    H, W = color.shape[0], color.shape[1]
+    for i in prange(q1 - q0):
+        q = q0 + i
+        for k in range(4):
+            if qmask[q] >> k & 1:
+                x, y = qx[q] + (k & 1), qy[q] + (k >> 1)
+                if x < W and y < H:
+                    for c in range(4):
+                        if cmask[c]:
+                            color[y, x, c] = _clamp01(rgba[4 * i + k, c])
+
+
+@njit(cache=True)
+def fragment_ops(color, depth, qx, qy, qmask, q0, q1, rgba, kill, frag_z, depth_func,
+                 depth_mask, blend, bconst, cmask):
+    """Forward path: GL's per-fragment operations, fragment by fragment in primitive order.
+
+    ``kill`` (F,) bool marks discarded fragments; ``depth_func`` < 0 disables the depth test
+    (and, as in GL, depth writes); ``blend`` is (6,) int32 codes or an empty array for none.
+    """
+    H, W = color.shape[0], color.shape[1]
+    do_blend = blend.shape[0] == 6
+    s = np.empty(4, np.float64)
+    d = np.empty(4, np.float64)
+    o = np.empty(4, np.float64)
+    for i in range(q1 - q0):
+        q = q0 + i
+        for k in range(4):
+            f = 4 * i + k
+            if not (qmask[q] >> k & 1) or kill[f]:
+                continue
+            x, y = qx[q] + (k & 1), qy[q] + (k >> 1)
+            if x >= W or y >= H:
+                continue
+            if depth_func >= 0:
+                z = frag_z[f]
+                if not depth_passes(depth_func, z, depth[y, x]):
+                    continue
+                if depth_mask:
+                    depth[y, x] = z
+            for c in range(4):
+                s[c] = _clamp01(rgba[f, c])
+                d[c] = color[y, x, c]
+            if do_blend:
+                sa, da, ca = s[3], d[3], bconst[3]
+                for c in range(4):
+                    if c < 3:
+                        fs = _factor(blend[0], c, s, d, sa, da, bconst, ca)
+                        fd = _factor(blend[1], c, s, d, sa, da, bconst, ca)
+                        r = _equation(blend[4], s[c], d[c], fs, fd)
+                    else:
+                        fs = _factor(blend[2], c, s, d, sa, da, bconst, ca)
+                        fd = _factor(blend[3], c, s, d, sa, da, bconst, ca)
+                        r = _equation(blend[5], s[c], d[c], fs, fd)
+                    o[c] = _clamp01(r)
+            else:
+                for c in range(4):
+                    o[c] = s[c]
+            for c in range(4):
+                if cmask[c]:
+                    color[y, x, c] = o[c]

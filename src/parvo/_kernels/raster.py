@@ -1,0 +1,321 @@
+"""Rasterization kernels: triangle setup, tile binning, coverage, visibility, quads.
+
+Window coordinates are snapped to fixed point with ``SUBPIXEL_BITS`` fractional bits; edge
+functions are then exact 64-bit integers, so coverage is decided exactly and the fill rule
+(top-left, §14.6 / SPEC.md) makes shared edges watertight.
+
+Conventions: window y grows upwards (GL), rows of the buffers are window y. A triangle is
+stored counter-clockwise; edge k is the edge opposite vertex k, and its edge function at a
+pixel centre, divided by twice the area, is vertex k's window-space barycentric coordinate.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+SUBPIXEL_BITS = 8
+ONE = 1 << SUBPIXEL_BITS
+HALF = ONE >> 1
+TILE = 64  # tile edge in pixels; even, so 2x2 quads never straddle tiles
+
+
+@njit(cache=True, inline="always")
+def _edge(xa, ya, xb, yb, px, py):
+    # (b - a) x (p - a): >= 0 when p is left of a -> b (inside a ccw triangle).
+    return (xb - xa) * (py - ya) - (yb - ya) * (px - xa)
+
+
+@njit(cache=True, inline="always")
+def _is_top_left(xa, ya, xb, yb):
+    # In y-up window coordinates a ccw triangle's left edges go down (dy < 0), its top edge
+    # goes left (dy == 0, dx < 0).
+    dy = yb - ya
+    return dy < 0 or (dy == 0 and xb - xa < 0)
+
+
+@njit(cache=True, parallel=True)
+def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0, sx1, sy1):
+    """Perspective divide, viewport, fixed-point snap, facing, culling and bounding boxes.
+
+    Returns X, Y (T, 3) int64 fixed-point window coordinates (ccw order), vid (T, 3) vertex
+    ids in that order, Z (T, 3) float64 window depth, IW (T, 3) float64 1/w_clip,
+    area (T,) int64 twice the fixed-point area (> 0; 0 marks a dropped triangle),
+    bias (T, 3) int64 fill-rule bias per edge, front (T,) bool, bbox (T, 4) int32 inclusive
+    pixel box (x0, y0, x1, y1) clamped to the scissor [sx0, sx1) x [sy0, sy1).
+    """
+    T = tris.shape[0]
+    X = np.zeros((T, 3), np.int64)
+    Y = np.zeros((T, 3), np.int64)
+    Z = np.zeros((T, 3), np.float64)
+    IW = np.zeros((T, 3), np.float64)
+    vid = np.zeros((T, 3), np.int64)
+    area = np.zeros(T, np.int64)
+    bias = np.zeros((T, 3), np.int64)
+    front = np.zeros(T, np.bool_)
+    bbox = np.zeros((T, 4), np.int32)
+    for t in prange(T):
+        bbox[t, 0] = 1
+        bbox[t, 2] = 0
+        xs = np.empty(3, np.int64)
+        ys = np.empty(3, np.int64)
+        for k in range(3):
+            v = tris[t, k]
+            iw = 1.0 / np.float64(pos[v, 3])
+            # Viewport transform (§13.8).
+            xw = (np.float64(pos[v, 0]) * iw + 1.0) * (vw * 0.5) + vx
+            yw = (np.float64(pos[v, 1]) * iw + 1.0) * (vh * 0.5) + vy
+            zw = (np.float64(pos[v, 2]) * iw * (zf - zn) + (zf + zn)) * 0.5
+            xs[k] = np.int64(np.floor(xw * ONE + 0.5))
+            ys[k] = np.int64(np.floor(yw * ONE + 0.5))
+            Z[t, k] = zw
+            IW[t, k] = iw
+            vid[t, k] = v
+        a2 = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (xs[2] - xs[0]) * (ys[1] - ys[0])
+        if a2 == 0:
+            continue
+        ccw = a2 > 0
+        is_front = ccw == front_ccw
+        front[t] = is_front
+        # Face culling (§14.6.1): 1 back, 2 front, 3 front_and_back.
+        if cull == 3 or (cull == 1 and not is_front) or (cull == 2 and is_front):
+            continue
+        if not ccw:
+            # Store every triangle ccw: swap vertices 1 and 2.
+            a2 = -a2
+            xs[1], xs[2] = xs[2], xs[1]
+            ys[1], ys[2] = ys[2], ys[1]
+            Z[t, 1], Z[t, 2] = Z[t, 2], Z[t, 1]
+            IW[t, 1], IW[t, 2] = IW[t, 2], IW[t, 1]
+            vid[t, 1], vid[t, 2] = vid[t, 2], vid[t, 1]
+        for k in range(3):
+            X[t, k] = xs[k]
+            Y[t, k] = ys[k]
+            a, b = (k + 1) % 3, (k + 2) % 3
+            bias[t, k] = 0 if _is_top_left(xs[a], ys[a], xs[b], ys[b]) else 1
+        area[t] = a2
+        # Pixel centres px + 1/2 that can lie inside: ceil((min - HALF) / ONE) ...
+        x0 = -((HALF - min(xs[0], xs[1], xs[2])) // ONE)
+        x1 = (max(xs[0], xs[1], xs[2]) - HALF) // ONE
+        y0 = -((HALF - min(ys[0], ys[1], ys[2])) // ONE)
+        y1 = (max(ys[0], ys[1], ys[2]) - HALF) // ONE
+        bbox[t, 0] = max(x0, sx0)
+        bbox[t, 1] = max(y0, sy0)
+        bbox[t, 2] = min(x1, sx1 - 1)
+        bbox[t, 3] = min(y1, sy1 - 1)
+    return X, Y, Z, IW, vid, area, bias, front, bbox
+
+
+@njit(cache=True)
+def bin_triangles(bbox, area, ntx, nty):
+    """Lists of triangles per TILE x TILE tile, in primitive order.
+
+    Returns start (ntiles + 1,) int64 and tris (total,) int64: tile i holds
+    tris[start[i]:start[i + 1]].
+    """
+    ntiles = ntx * nty
+    count = np.zeros(ntiles + 1, np.int64)
+    T = bbox.shape[0]
+    for t in range(T):
+        if area[t] == 0 or bbox[t, 0] > bbox[t, 2] or bbox[t, 1] > bbox[t, 3]:
+            continue
+        for ty in range(bbox[t, 1] // TILE, bbox[t, 3] // TILE + 1):
+            for tx in range(bbox[t, 0] // TILE, bbox[t, 2] // TILE + 1):
+                count[ty * ntx + tx + 1] += 1
+    start = np.cumsum(count)
+    fill = start[:-1].copy()
+    tris = np.empty(start[-1], np.int64)
+    for t in range(T):
+        if area[t] == 0 or bbox[t, 0] > bbox[t, 2] or bbox[t, 1] > bbox[t, 3]:
+            continue
+        for ty in range(bbox[t, 1] // TILE, bbox[t, 3] // TILE + 1):
+            for tx in range(bbox[t, 0] // TILE, bbox[t, 2] // TILE + 1):
+                i = ty * ntx + tx
+                tris[fill[i]] = t
+                fill[i] += 1
+    return start, tris
+
+
+@njit(cache=True, inline="always")
+def depth_passes(func, z, stored):
+    """glDepthFunc comparison (§17.3.4); func codes follow state.DEPTH_FUNCS."""
+    if func == 1:
+        return z < stored
+    if func == 2:
+        return z == stored
+    if func == 3:
+        return z <= stored
+    if func == 4:
+        return z > stored
+    if func == 5:
+        return z != stored
+    if func == 6:
+        return z >= stored
+    if func == 7:
+        return True
+    return False
+
+
+@njit(cache=True, parallel=True)
+def resolve_visibility(X, Y, Z, area, bias, bbox, start, tris, ntx, depth, vis, depth_func,
+                       depth_mask):
+    """Opaque draws: the winning triangle of every pixel, in primitive order.
+
+    For each covered pixel centre, in primitive order, the depth test (func < 0: disabled,
+    every fragment passes) decides whether the triangle replaces the pixel's winner in ``vis``
+    (H, W) int32; ``depth`` (H, W) float32 is updated when ``depth_mask``. This is exactly the
+    outcome of GL's per-fragment operations when nothing blends or discards.
+    """
+    ntiles = start.shape[0] - 1
+    for tile in prange(ntiles):
+        tx0 = (tile % ntx) * TILE
+        ty0 = (tile // ntx) * TILE
+        for j in range(start[tile], start[tile + 1]):
+            t = tris[j]
+            x0 = max(bbox[t, 0], tx0)
+            x1 = min(bbox[t, 2], tx0 + TILE - 1)
+            y0 = max(bbox[t, 1], ty0)
+            y1 = min(bbox[t, 3], ty0 + TILE - 1)
+            if x0 > x1 or y0 > y1:
+                continue
+            ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]
+            px = x0 * ONE + HALF
+            py = y0 * ONE + HALF
+            r0 = _edge(bx, by, cx, cy, px, py)
+            r1 = _edge(cx, cy, ax, ay, px, py)
+            r2 = _edge(ax, ay, bx, by, px, py)
+            # Steps of the edge functions per pixel in x and y.
+            dx0, dy0 = -(cy - by) * ONE, (cx - bx) * ONE
+            dx1, dy1 = -(ay - cy) * ONE, (ax - cx) * ONE
+            dx2, dy2 = -(by - ay) * ONE, (bx - ax) * ONE
+            b0, b1, b2 = bias[t, 0], bias[t, 1], bias[t, 2]
+            inv = 1.0 / np.float64(area[t])
+            z0, z1, z2 = Z[t, 0], Z[t, 1], Z[t, 2]
+            for y in range(y0, y1 + 1):
+                e0, e1, e2 = r0, r1, r2
+                for x in range(x0, x1 + 1):
+                    if e0 - b0 >= 0 and e1 - b1 >= 0 and e2 - b2 >= 0:
+                        z = np.float32((e0 * z0 + e1 * z1 + e2 * z2) * inv)
+                        if depth_func < 0 or depth_passes(depth_func, z, depth[y, x]):
+                            vis[y, x] = t
+                            if depth_mask and depth_func >= 0:
+                                depth[y, x] = z
+                    e0 += dx0
+                    e1 += dx1
+                    e2 += dx2
+                r0 += dy0
+                r1 += dy1
+                r2 += dy2
+
+
+@njit(cache=True, parallel=True)
+def visible_quads(vis, ntx, nty):
+    """2x2 quads of the visibility buffer, one per (quad, triangle) pair.
+
+    Returns tri (Q,) int64, qx, qy (Q,) int32 (the quad's lower-left pixel) and mask (Q,)
+    uint8 (bit k set: pixel k of the quad shows the triangle; k = dx + 2 dy).
+    """
+    H, W = vis.shape
+    ntiles = ntx * nty
+    count = np.zeros(ntiles + 1, np.int64)
+    for pass_ in range(2):
+        if pass_ == 1:
+            offs = np.cumsum(count)
+            Q = offs[-1]
+            tri = np.empty(Q, np.int64)
+            qxs = np.empty(Q, np.int32)
+            qys = np.empty(Q, np.int32)
+            mask = np.empty(Q, np.uint8)
+        for tile in prange(ntiles):
+            tx0 = (tile % ntx) * TILE
+            ty0 = (tile // ntx) * TILE
+            n = 0
+            if pass_ == 1:
+                n = offs[tile]
+            ids = np.empty(4, np.int64)
+            for qy in range(ty0, min(ty0 + TILE, H), 2):
+                for qx in range(tx0, min(tx0 + TILE, W), 2):
+                    for k in range(4):
+                        x, y = qx + (k & 1), qy + (k >> 1)
+                        ids[k] = vis[y, x] if (x < W and y < H) else -1
+                    for k in range(4):
+                        t = ids[k]
+                        if t < 0:
+                            continue
+                        first = True
+                        for m in range(k):
+                            if ids[m] == t:
+                                first = False
+                        if not first:
+                            continue
+                        if pass_ == 0:
+                            n += 1
+                        else:
+                            bits = 0
+                            for m in range(k, 4):
+                                if ids[m] == t:
+                                    bits |= 1 << m
+                            tri[n] = t
+                            qxs[n] = qx
+                            qys[n] = qy
+                            mask[n] = bits
+                            n += 1
+            if pass_ == 0:
+                count[tile + 1] = n
+    return tri, qxs, qys, mask
+
+
+@njit(cache=True, parallel=True)
+def raster_quads(X, Y, bias, bbox, start, tris, ntx):
+    """All covered 2x2 quads of all triangles, in primitive order within each tile.
+
+    Returns tri, qx, qy, mask as :func:`visible_quads`, and tile_start (ntiles + 1,) int64:
+    the quads of tile i are [tile_start[i], tile_start[i + 1]).
+    """
+    ntiles = start.shape[0] - 1
+    count = np.zeros(ntiles + 1, np.int64)
+    for pass_ in range(2):
+        if pass_ == 1:
+            offs = np.cumsum(count)
+            Q = offs[-1]
+            tri = np.empty(Q, np.int64)
+            qxs = np.empty(Q, np.int32)
+            qys = np.empty(Q, np.int32)
+            mask = np.empty(Q, np.uint8)
+        for tile in prange(ntiles):
+            tx0 = (tile % ntx) * TILE
+            ty0 = (tile // ntx) * TILE
+            n = 0
+            if pass_ == 1:
+                n = offs[tile]
+            for j in range(start[tile], start[tile + 1]):
+                t = tris[j]
+                x0 = max(bbox[t, 0], tx0)
+                x1 = min(bbox[t, 2], tx0 + TILE - 1)
+                y0 = max(bbox[t, 1], ty0)
+                y1 = min(bbox[t, 3], ty0 + TILE - 1)
+                if x0 > x1 or y0 > y1:
+                    continue
+                ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]
+                b0, b1, b2 = bias[t, 0], bias[t, 1], bias[t, 2]
+                for qy in range(y0 & ~1, y1 + 1, 2):
+                    for qx in range(x0 & ~1, x1 + 1, 2):
+                        bits = 0
+                        for k in range(4):
+                            x, y = qx + (k & 1), qy + (k >> 1)
+                            if x < x0 or x > x1 or y < y0 or y > y1:
+                                continue
+                            px = x * ONE + HALF
+                            py = y * ONE + HALF
+                            if (_edge(bx, by, cx, cy, px, py) - b0 >= 0
+                                    and _edge(cx, cy, ax, ay, px, py) - b1 >= 0
+                                    and _edge(ax, ay, bx, by, px, py) - b2 >= 0):
+                                bits |= 1 << k
+                        if bits:
+                            if pass_ == 1:
+                                tri[n] = t
+                                qxs[n] = qx
+                                qys[n] = qy
+                                mask[n] = bits
+                            n += 1
+            if pass_ == 0:
+                count[tile + 1] = n
+    return tri, qxs, qys, mask, offs

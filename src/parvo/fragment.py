@@ -1,0 +1,64 @@
+"""The fragment processor: runs the fragment shader over arrays of fragments.
+
+The shader gets a :class:`Fragments`: every varying by name (``f.color``, ``(F,)`` or
+``(F, k)`` as the vertex shader returned it) and GL's built-in inputs
+
+    frag_coord    (F, 4) float32  gl_FragCoord: (x + 1/2, y + 1/2, window z, 1 / w_clip)
+    front_facing  (F,) bool       gl_FrontFacing
+    helper        (F,) bool       gl_HelperInvocation: not covered, only there for derivatives
+    primitive_id  (F,) int64      gl_PrimitiveID: the index of the triangle in the draw
+
+F is a multiple of 4 (2x2 quads, see :mod:`parvo.interpolation`). The shader returns RGBA
+``(F, 4)`` or RGB ``(F, 3)`` (alpha 1), and may call ``f.discard(mask)`` (GLSL ``discard``).
+"""
+
+import numpy as np
+
+from .errors import ShaderError
+from .program import Inputs
+
+__all__ = ["Fragments", "BUILTINS", "run_fragment_shader"]
+
+BUILTINS = ("frag_coord", "front_facing", "helper", "primitive_id", "discard")
+
+
+class Fragments(Inputs):
+    """Inputs of a fragment shader call: varyings and built-ins, by attribute or key."""
+
+    def __init__(self, varyings, frag_coord, front_facing, helper, primitive_id):
+        super().__init__(varyings)
+        self.frag_coord = frag_coord
+        self.front_facing = front_facing
+        self.helper = helper
+        self.primitive_id = primitive_id
+        self.discarded = np.zeros(len(frag_coord), np.bool_)
+
+    def __len__(self):
+        return len(self.frag_coord)
+
+    def discard(self, mask=True):
+        """Discard the fragments where ``mask`` is true (all of them if True)."""
+        m = np.asarray(mask, dtype=np.bool_)
+        if m.shape not in ((), (len(self.frag_coord),)):
+            raise ShaderError(
+                f"discard mask must be a bool or a ({len(self.frag_coord)},) array, got shape "
+                f"{m.shape}"
+            )
+        self.discarded |= m
+
+
+def run_fragment_shader(program, fragments, uniforms):
+    """Call the fragment shader; return ``(F, 4)`` float32 RGBA and the discard mask."""
+    out = program.fragment(fragments, uniforms)
+    n = len(fragments)
+    rgba = np.asarray(out) if out is not None else None
+    if rgba is None or rgba.ndim != 2 or rgba.shape[0] != n or rgba.shape[1] not in (3, 4) \
+            or rgba.dtype.kind not in "fiub":
+        got = "None" if rgba is None else f"dtype {rgba.dtype} and shape {rgba.shape}"
+        raise ShaderError(
+            f"the fragment shader must return a numeric ({n}, 4) RGBA or ({n}, 3) RGB array "
+            f"(one colour per fragment), got {got}"
+        )
+    if rgba.shape[1] == 3:
+        rgba = np.concatenate([rgba, np.ones((n, 1), rgba.dtype)], axis=1)
+    return np.ascontiguousarray(rgba, dtype=np.float32), fragments.discarded

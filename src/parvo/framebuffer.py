@@ -1,0 +1,107 @@
+"""The framebuffer: an RGBA colour buffer and a depth buffer.
+
+Colour is float32 RGBA holding values in [0, 1], like GL's normalized colour buffers; depth is
+float32 in [0, 1]. Inside, rows are window y (row 0 is the bottom, as in GL); everything that
+reads or writes images (``to_array``, ``save``, ``depth_array``) is top row first, as Pillow,
+imageio and matplotlib expect.
+"""
+
+import numpy as np
+
+from .errors import ShapeError
+
+__all__ = ["Framebuffer", "MAX_SIZE"]
+
+# The largest width or height accepted (GL_MAX_FRAMEBUFFER_WIDTH is at least 16384).
+MAX_SIZE = 16384
+
+
+def _check_size(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ShapeError(f"{name} must be an integer number of pixels, got {value!r}")
+    if not 1 <= value <= MAX_SIZE:
+        raise ShapeError(f"{name} must be between 1 and {MAX_SIZE} pixels, got {value}")
+    return int(value)
+
+
+class Framebuffer:
+    """A colour and depth buffer to draw into.
+
+    Parameters
+    ----------
+    width, height : int
+        Size in pixels, 1 to 16384.
+
+    Attributes
+    ----------
+    color : (height, width, 4) float32
+        Window-oriented (row 0 is the bottom row), values in [0, 1].
+    depth : (height, width) float32
+        Window-oriented depth, cleared to 1.0.
+    """
+
+    def __init__(self, width, height):
+        self.width = _check_size("width", width)
+        self.height = _check_size("height", height)
+        self.color = np.zeros((self.height, self.width, 4), np.float32)
+        self.depth = np.ones((self.height, self.width), np.float32)
+
+    @property
+    def size(self):
+        """(width, height)."""
+        return self.width, self.height
+
+    def clear(self, color=(0.0, 0.0, 0.0, 1.0), depth=1.0):
+        """glClear: set every pixel's colour and depth (either may be None to keep it).
+
+        Colour is 3 or 4 numbers (alpha 1 if 3), clamped to [0, 1]; depth is clamped to [0, 1].
+        """
+        if color is not None:
+            c = np.asarray(color, np.float64).ravel()
+            if c.size == 3:
+                c = np.append(c, 1.0)
+            if c.size != 4 or not np.all(np.isfinite(c)):
+                raise ShapeError(f"clear color must be 3 or 4 finite numbers, got {color!r}")
+            self.color[...] = np.clip(c, 0.0, 1.0)
+        if depth is not None:
+            d = float(depth)
+            if not np.isfinite(d):
+                raise ShapeError(f"clear depth must be a finite number, got {depth!r}")
+            self.depth[...] = min(max(d, 0.0), 1.0)
+        return self
+
+    def to_array(self, dtype="uint8"):
+        """The colour buffer as an image, top row first.
+
+        ``"uint8"``: (H, W, 4) uint8, each value round(c * 255) as GL converts to RGBA8;
+        ``"float32"``: (H, W, 4) float32 in [0, 1].
+        """
+        img = self.color[::-1]
+        if dtype in ("uint8", np.uint8):
+            return np.floor(img * 255.0 + 0.5).astype(np.uint8)
+        if dtype in ("float32", np.float32):
+            return img.copy()
+        raise ShapeError(f"dtype must be 'uint8' or 'float32', got {dtype!r}")
+
+    def depth_array(self):
+        """The depth buffer, (H, W) float32, top row first."""
+        return self.depth[::-1].copy()
+
+    def save(self, path):
+        """Write the colour buffer as an 8-bit RGBA PNG (or any format Pillow knows by suffix)."""
+        from PIL import Image
+
+        Image.fromarray(self.to_array("uint8"), "RGBA").save(path)
+        return path
+
+    def _repr_png_(self):
+        import io
+
+        from PIL import Image
+
+        buf = io.BytesIO()
+        Image.fromarray(self.to_array("uint8"), "RGBA").save(buf, format="PNG")
+        return buf.getvalue()
+
+    def __repr__(self):
+        return f"Framebuffer({self.width}, {self.height})"

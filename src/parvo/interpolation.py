@@ -1,0 +1,96 @@
+"""Interpolation: varyings at fragments, and derivatives over 2x2 quads.
+
+Fragments always come in quads: fragment ``4 i + k`` is pixel ``k`` of quad ``i``, with
+k = 0 lower-left, 1 lower-right, 2 upper-left, 3 upper-right (window y up). That makes
+screen-space derivatives a property of any per-fragment array:
+
+    dFdx(a)   difference between the right and left pixel of the same row   (fine)
+    dFdy(a)   difference between the upper and lower pixel of the same column (fine)
+    dFdxCoarse / dFdyCoarse   one value per quad, from its lower-left pixel
+    fwidth(a) = |dFdx(a)| + |dFdy(a)|
+
+Smooth varyings are perspective-correct (eq. 14.9), ``noperspective`` ones linear in window
+space, ``flat`` ones the provoking vertex's value (§14.6).
+"""
+
+import numpy as np
+
+from ._kernels.interp import interpolate_quads
+from .errors import ShapeError
+
+__all__ = ["interpolate", "dFdx", "dFdy", "dFdxFine", "dFdyFine", "dFdxCoarse", "dFdyCoarse",
+           "fwidth", "fwidthCoarse"]
+
+
+def interpolate(setup, quads, q0, q1, varyings, modes):
+    """Varyings and gl_FragCoord at the fragments of quads [q0, q1).
+
+    Returns
+    -------
+    values : (F, K) float32, F = 4 (q1 - q0)
+    frag_coord : (F, 4) float32, (x + 1/2, y + 1/2, z_window, 1 / w_clip)
+    """
+    F = 4 * (q1 - q0)
+    values = np.empty((F, varyings.shape[1]), np.float32)
+    coord = np.empty((F, 4), np.float32)
+    s = setup
+    interpolate_quads(quads.tri, quads.qx, quads.qy, q0, q1, s.X, s.Y, s.Z, s.IW, s.vid,
+                      s.area, s.prov, varyings, modes, values, coord)
+    return values, coord
+
+
+def _quads(a, name):
+    a = np.asarray(a)
+    if a.ndim == 0 or a.shape[0] % 4:
+        raise ShapeError(
+            f"{name} needs a per-fragment array whose first axis is a multiple of 4 (fragments "
+            f"come in 2x2 quads), got shape {a.shape}"
+        )
+    return a.reshape((a.shape[0] // 4, 4) + a.shape[1:])
+
+
+def dFdxFine(a):
+    """d a / d x_window per row of each quad (GLSL dFdxFine)."""
+    q = _quads(a, "dFdx")
+    d = np.empty_like(q)
+    d[:, 0] = d[:, 1] = q[:, 1] - q[:, 0]
+    d[:, 2] = d[:, 3] = q[:, 3] - q[:, 2]
+    return d.reshape(np.shape(a))
+
+
+def dFdyFine(a):
+    """d a / d y_window per column of each quad (GLSL dFdyFine)."""
+    q = _quads(a, "dFdy")
+    d = np.empty_like(q)
+    d[:, 0] = d[:, 2] = q[:, 2] - q[:, 0]
+    d[:, 1] = d[:, 3] = q[:, 3] - q[:, 1]
+    return d.reshape(np.shape(a))
+
+
+def dFdxCoarse(a):
+    """d a / d x_window, one value per quad (GLSL dFdxCoarse)."""
+    q = _quads(a, "dFdxCoarse")
+    d = np.broadcast_to((q[:, 1] - q[:, 0])[:, None], q.shape)
+    return np.ascontiguousarray(d).reshape(np.shape(a))
+
+
+def dFdyCoarse(a):
+    """d a / d y_window, one value per quad (GLSL dFdyCoarse)."""
+    q = _quads(a, "dFdyCoarse")
+    d = np.broadcast_to((q[:, 2] - q[:, 0])[:, None], q.shape)
+    return np.ascontiguousarray(d).reshape(np.shape(a))
+
+
+# GLSL leaves dFdx/dFdy fine or coarse; parvo's are fine, as llvmpipe's are.
+dFdx = dFdxFine
+dFdy = dFdyFine
+
+
+def fwidth(a):
+    """|dFdx(a)| + |dFdy(a)| (GLSL fwidth)."""
+    return np.abs(dFdx(a)) + np.abs(dFdy(a))
+
+
+def fwidthCoarse(a):
+    """|dFdxCoarse(a)| + |dFdyCoarse(a)|."""
+    return np.abs(dFdxCoarse(a)) + np.abs(dFdyCoarse(a))

@@ -1,0 +1,173 @@
+"""``draw``: one draw call through every stage of the pipeline.
+
+    vertices -> vertex processor -> primitive assembly -> clipping -> rasterization
+             -> interpolation -> fragment processor -> per-fragment operations -> framebuffer
+
+Opaque draws (no blending) resolve visibility first and shade each visible pixel once; if the
+shader discards, or the draw blends, fragments go through the per-fragment operations in
+primitive order instead. Both give GL's result.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .assembly import assemble_triangles
+from .clipping import clip_triangles
+from .errors import ParvoError, ShaderError, ShapeError
+from .fragment import BUILTINS, Fragments, run_fragment_shader
+from .framebuffer import Framebuffer
+from .interpolation import interpolate
+from .per_fragment import apply_fragment_ops, write_visible
+from .program import Inputs, Program
+from .rasterization import rasterize, resolve_visibility, setup_triangles, visible_quads
+from .state import make_state
+from .vertex import check_attributes, run_vertex_shader
+
+__all__ = ["draw", "DrawStats"]
+
+# Quads shaded per fragment-shader call: 64k fragments, so a shader's temporaries stay small.
+CHUNK_QUADS = 16384
+
+
+@dataclass
+class DrawStats:
+    """What one draw did, stage by stage."""
+
+    vertices: int = 0
+    triangles: int = 0
+    nonfinite: int = 0  # dropped: a vertex had a NaN or infinite clip coordinate
+    outside: int = 0  # dropped: wholly outside one clip plane
+    clipped: int = 0  # crossed a clip plane and were clipped
+    rasterized: int = 0  # triangles after clipping, culling and degenerate ones
+    quads: int = 0  # 2x2 quads shaded
+    fragments: int = 0  # covered fragments shaded (helpers not counted)
+    discarded: int = 0
+    path: str = ""  # "visibility" or "ordered"
+
+
+def draw(framebuffer, program, attributes, indices=None, uniforms=None, *, depth_test=None,
+         depth_mask=True, cull_face=None, front_face="ccw", blend=None,
+         color_mask=(True, True, True, True), viewport=None, depth_range=(0.0, 1.0)):
+    """Draw triangles into ``framebuffer`` with ``program``, as glDrawElements would.
+
+    Parameters
+    ----------
+    framebuffer : Framebuffer
+    program : Program
+    attributes : dict of name -> (N,) or (N, k) array
+        Vertex attributes, one row per vertex; the vertex shader gets them by name.
+    indices : (T, 3) or (3T,) integer array, optional
+        Triangles; without them every 3 consecutive vertices form one.
+    uniforms : dict, optional
+        Passed to both shaders (attribute access: ``u.mvp``).
+    depth_test : None or one of "never", "less", "equal", "lequal", "greater", "notequal",
+        "gequal", "always"
+        None disables the test (and depth writes), as GL's default.
+    depth_mask : bool
+        glDepthMask.
+    cull_face : None, "back", "front" or "front_and_back"
+    front_face : "ccw" or "cw"
+    blend : None, "alpha", "premultiplied", "additive", "multiply", a parvo.Blend or a dict
+    color_mask : 4 bools
+    viewport : (x, y, width, height), default the whole framebuffer
+    depth_range : (near, far), default (0, 1)
+
+    Returns
+    -------
+    DrawStats
+    """
+    # Check everything before drawing anything.
+    if not isinstance(framebuffer, Framebuffer):
+        raise ParvoError(f"framebuffer must be a parvo.Framebuffer, got {type(framebuffer).__name__}")
+    if not isinstance(program, Program):
+        raise ParvoError(f"program must be a parvo.Program, got {type(program).__name__}")
+    state = make_state(framebuffer.size, depth_test, depth_mask, cull_face, front_face, blend,
+                       color_mask, viewport, depth_range)
+    attrs, n = check_attributes(attributes)
+    triangles = assemble_triangles(indices, n)
+    if uniforms is not None and not isinstance(uniforms, dict):
+        raise ShapeError(f"uniforms must be a dict of name -> value, got {type(uniforms).__name__}")
+    u = Inputs(uniforms or {})
+    stats = DrawStats(vertices=n, triangles=len(triangles))
+
+    # Vertex processor.
+    vout = run_vertex_shader(program, attrs, n, u)
+    clash = {f[0] for f in vout.layout.fields} & set(BUILTINS)
+    if clash:
+        raise ShaderError(f"varying names {sorted(clash)} are reserved for built-in inputs")
+
+    # Primitive assembly and clipping.
+    clipped = clip_triangles(vout.position, vout.varyings, vout.layout.modes, triangles,
+                             state.viewport)
+    stats.nonfinite, stats.outside, stats.clipped = (clipped.n_nonfinite, clipped.n_outside,
+                                                     clipped.n_clipped)
+
+    # Rasterization: setup, culling, binning.
+    setup = setup_triangles(clipped.position, clipped.triangles, state, framebuffer.size)
+    stats.rasterized = setup.n_drawn
+    if stats.rasterized == 0:
+        stats.path = "none"
+        return stats
+    ctx = (program, u, vout.layout, clipped, setup)
+
+    if state.blend is None:
+        saved_depth = framebuffer.depth.copy()
+        vis = resolve_visibility(setup, framebuffer.depth, state)
+        quads = visible_quads(vis, setup)
+        shaded = _shade(ctx, quads, keep_z=False)
+        if not shaded[2].any():
+            rgba = shaded[0]
+            for q0 in range(0, len(quads), CHUNK_QUADS):
+                q1 = min(q0 + CHUNK_QUADS, len(quads))
+                write_visible(framebuffer, quads, q0, q1, rgba[4 * q0 : 4 * q1], state)
+            stats.path = "visibility"
+            _count(stats, quads, shaded[2])
+            return stats
+        # The shader discards: visibility depends on it, so draw in primitive order.
+        framebuffer.depth[...] = saved_depth
+
+    quads = rasterize(setup)
+    rgba, z, kill = _shade(ctx, quads, keep_z=True)
+    apply_fragment_ops(framebuffer, quads, 0, len(quads), rgba, kill, z, state)
+    stats.path = "ordered"
+    _count(stats, quads, kill)
+    return stats
+
+
+def _count(stats, quads, kill):
+    covered = np.unpackbits(quads.mask[:, None], axis=1, bitorder="little")[:, :4].ravel() == 1
+    stats.quads = len(quads)
+    stats.fragments = int(covered.sum())
+    stats.discarded = int((kill & covered).sum())
+
+
+def _shade(ctx, quads, keep_z):
+    """Interpolate and run the fragment shader over all quads, CHUNK_QUADS at a time.
+
+    Returns rgba (F, 4) float32, window z (F,) float32 (or None) and the discard mask (F,).
+    """
+    program, u, layout, clipped, setup = ctx
+    F = 4 * len(quads)
+    rgba = np.empty((F, 4), np.float32)
+    kill = np.zeros(F, np.bool_)
+    z = np.empty(F, np.float32) if keep_z else None
+    bits = (quads.mask[:, None] >> np.arange(4, dtype=np.uint8)) & 1
+    helper_all = (bits == 0).reshape(-1)
+    for q0 in range(0, len(quads), CHUNK_QUADS):
+        q1 = min(q0 + CHUNK_QUADS, len(quads))
+        values, coord = interpolate(setup, quads, q0, q1, clipped.varyings, layout.modes)
+        tri = quads.tri[q0:q1]
+        frags = Fragments(
+            layout.unpack(values),
+            frag_coord=coord,
+            front_facing=np.repeat(setup.front[tri], 4),
+            helper=helper_all[4 * q0 : 4 * q1],
+            primitive_id=np.repeat(clipped.source[tri], 4),
+        )
+        out, discarded = run_fragment_shader(program, frags, u)
+        rgba[4 * q0 : 4 * q1] = out
+        kill[4 * q0 : 4 * q1] = discarded
+        if keep_z:
+            z[4 * q0 : 4 * q1] = coord[:, 2]
+    return rgba, z, kill

@@ -1,0 +1,76 @@
+"""Programs: a vertex shader and a fragment shader, written as Python functions over arrays.
+
+A vertex shader is called once per draw::
+
+    def vertex(v, u):               # v: attributes, u: uniforms (attribute access: v.position)
+        return {"gl_Position": v.position @ u.mvp.T, "color": v.color}
+
+It returns ``gl_Position`` as an ``(N, 4)`` array of clip coordinates and any number of named
+varyings, each ``(N,)`` or ``(N, k)``. A fragment shader is called on arrays of fragments
+(in 2x2 quads, see :mod:`parvo.fragment`) and returns ``(F, 4)`` RGBA or ``(F, 3)`` RGB::
+
+    def fragment(f, u):
+        return f.color
+
+Varyings are interpolated perspective-correctly unless the program declares them ``"flat"``
+(the provoking vertex's value, the last vertex of a triangle) or ``"noperspective"`` (linear
+in window space), like GLSL's interpolation qualifiers.
+"""
+
+from .errors import ShaderError, StateError
+
+__all__ = ["Program", "Inputs", "QUALIFIERS"]
+
+QUALIFIERS = ("smooth", "flat", "noperspective")
+
+
+class Inputs(dict):
+    """A dict whose entries are also attributes: ``v.position`` is ``v["position"]``."""
+
+    def __getattr__(self, name):
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(
+                f"no input named {name!r}; available: {', '.join(sorted(self)) or 'none'}"
+            ) from None
+
+
+class Program:
+    """A vertex shader and a fragment shader, linked.
+
+    Parameters
+    ----------
+    vertex : callable ``(attributes, uniforms) -> dict``
+        Returns ``"gl_Position"`` ``(N, 4)`` and named varyings ``(N,)`` or ``(N, k)``.
+    fragment : callable ``(fragments, uniforms) -> (F, 4) or (F, 3)``
+        Gets a :class:`parvo.fragment.Fragments`; may call ``fragments.discard(mask)``.
+    qualifiers : dict, optional
+        Varying name -> ``"smooth"`` (default), ``"flat"`` or ``"noperspective"``.
+    """
+
+    def __init__(self, vertex, fragment, qualifiers=None):
+        if not callable(vertex):
+            raise ShaderError(f"vertex must be a callable (attributes, uniforms), got {vertex!r}")
+        if not callable(fragment):
+            raise ShaderError(
+                f"fragment must be a callable (fragments, uniforms), got {fragment!r}"
+            )
+        qualifiers = dict(qualifiers or {})
+        for name, q in qualifiers.items():
+            if q not in QUALIFIERS:
+                raise StateError(
+                    f"qualifiers[{name!r}]={q!r} is not accepted; use one of {QUALIFIERS}"
+                )
+        self.vertex = vertex
+        self.fragment = fragment
+        self.qualifiers = qualifiers
+
+    def qualifier(self, name):
+        """The interpolation qualifier of varying ``name``."""
+        return self.qualifiers.get(name, "smooth")
+
+    def __repr__(self):
+        v = getattr(self.vertex, "__name__", repr(self.vertex))
+        f = getattr(self.fragment, "__name__", repr(self.fragment))
+        return f"Program(vertex={v}, fragment={f}, qualifiers={self.qualifiers})"

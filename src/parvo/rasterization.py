@@ -1,0 +1,128 @@
+"""Rasterization: triangles in clip coordinates to 2x2 quads of fragments (§14.5, §14.6).
+
+Steps, each a kernel in :mod:`parvo._kernels.raster`:
+
+1. **Triangle setup**: perspective divide, viewport transform (§13.8), snap to fixed point
+   (8 subpixel bits), facing from the signed area and face culling (§14.6.1), pixel bounds.
+2. **Binning**: triangles listed per 64x64 tile, in primitive order; tiles run in parallel.
+3. **Coverage**: a pixel centre is inside when all three edge functions are >= 0, and on an
+   edge only for top or left edges (the top-left fill rule), so every pixel centre of a
+   triangulated region is covered exactly once.
+4. Either **visibility** (opaque draws: the winning triangle per pixel, in primitive order)
+   then its **quads**, or all covered **quads** in primitive order (blending, discard).
+
+A quad is (triangle, lower-left pixel x, y, 4-bit coverage mask); bit k is pixel
+(x + (k & 1), y + (k >> 1)). Uncovered pixels of a quad become helper fragments.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._kernels import raster as _k
+
+__all__ = ["TriangleSetup", "Quads", "setup_triangles", "rasterize", "resolve_visibility",
+           "visible_quads", "SUBPIXEL_BITS", "TILE"]
+
+SUBPIXEL_BITS = _k.SUBPIXEL_BITS
+TILE = _k.TILE
+
+
+@dataclass
+class TriangleSetup:
+    """Per-triangle data from setup; arrays have one row per clipped triangle.
+
+    X, Y : (T, 3) int64 fixed-point window coordinates, counter-clockwise.
+    Z : (T, 3) float64 window depth. IW : (T, 3) float64 1 / w_clip.
+    vid : (T, 3) int64 vertex ids in that order. prov : (T,) int64 provoking vertex.
+    area : (T,) int64 twice the fixed-point area, 0 for dropped (culled, degenerate) ones.
+    bias : (T, 3) int64 fill-rule bias per edge. front : (T,) bool front facing.
+    bbox : (T, 4) int32 inclusive pixel bounds (x0, y0, x1, y1) inside the scissor.
+    start, tris : tile bins (see ``bin_triangles``); ntx, nty: tiles across and up.
+    """
+
+    X: np.ndarray
+    Y: np.ndarray
+    Z: np.ndarray
+    IW: np.ndarray
+    vid: np.ndarray
+    prov: np.ndarray
+    area: np.ndarray
+    bias: np.ndarray
+    front: np.ndarray
+    bbox: np.ndarray
+    start: np.ndarray
+    tris: np.ndarray
+    ntx: int
+    nty: int
+
+    @property
+    def n_drawn(self):
+        """Triangles left after culling and degenerate ones."""
+        return int(np.count_nonzero(self.area))
+
+
+@dataclass
+class Quads:
+    """2x2 fragment quads: tri (Q,) int64, qx, qy (Q,) int32, mask (Q,) uint8."""
+
+    tri: np.ndarray
+    qx: np.ndarray
+    qy: np.ndarray
+    mask: np.ndarray
+
+    def __len__(self):
+        return len(self.tri)
+
+
+def setup_triangles(position, triangles, state, fb_size):
+    """Set up clipped triangles for rasterization (steps 1 and 2 above).
+
+    Parameters
+    ----------
+    position : (V, 4) float32 clip coordinates
+    triangles : (T, 3) int64 vertex ids, in primitive order
+    state : parvo.state.RenderState
+    fb_size : (width, height)
+    """
+    vx, vy, vw, vh = state.viewport
+    zn, zf = state.depth_range
+    width, height = fb_size
+    # The scissor: the viewport inside the framebuffer.
+    sx0, sy0 = max(vx, 0), max(vy, 0)
+    sx1, sy1 = min(vx + vw, width), min(vy + vh, height)
+    tris = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1, 3)
+    X, Y, Z, IW, vid, area, bias, front, bbox = _k.setup_triangles(
+        position, tris, float(vx), float(vy), float(vw), float(vh), zn, zf,
+        state.front_ccw, state.cull, sx0, sy0, sx1, sy1,
+    )
+    ntx, nty = -(-width // TILE), -(-height // TILE)
+    start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)
+    prov = tris[:, 2].copy()
+    return TriangleSetup(X, Y, Z, IW, vid, prov, area, bias, front, bbox, start, tile_tris,
+                         ntx, nty)
+
+
+def resolve_visibility(setup, depth, state):
+    """The winning triangle of each pixel for an opaque draw.
+
+    Updates ``depth`` (H, W) float32 in place (when the depth test is on and the mask allows)
+    and returns ``vis`` (H, W) int32: the triangle seen at each pixel, -1 where none.
+    """
+    vis = np.full(depth.shape, -1, np.int32)
+    s = setup
+    _k.resolve_visibility(s.X, s.Y, s.Z, s.area, s.bias, s.bbox, s.start, s.tris, s.ntx,
+                          depth, vis, state.depth_func, state.depth_mask)
+    return vis
+
+
+def visible_quads(vis, setup):
+    """Quads of a visibility buffer: one per (2x2 block, triangle seen in it)."""
+    return Quads(*_k.visible_quads(vis, setup.ntx, setup.nty))
+
+
+def rasterize(setup):
+    """Every covered quad of every triangle, in primitive order within each tile."""
+    s = setup
+    tri, qx, qy, mask, _ = _k.raster_quads(s.X, s.Y, s.bias, s.bbox, s.start, s.tris, s.ntx)
+    return Quads(tri, qx, qy, mask)

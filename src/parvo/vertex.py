@@ -1,0 +1,127 @@
+"""The vertex processor: runs the vertex shader over all vertices at once.
+
+Input: the draw's attribute arrays (each ``(N,)`` or ``(N, k)``, one row per vertex) and uniforms.
+Output: clip coordinates ``(N, 4)`` and varyings packed into one ``(N, K)`` float32 array,
+with a layout saying which columns belong to which varying and how each is interpolated.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ShaderError, ShapeError
+from .program import Inputs
+
+__all__ = ["VaryingLayout", "VertexOutput", "check_attributes", "run_vertex_shader"]
+
+# Kernel codes for the interpolation qualifiers.
+SMOOTH, FLAT, NOPERSPECTIVE = 0, 1, 2
+_QCODE = {"smooth": SMOOTH, "flat": FLAT, "noperspective": NOPERSPECTIVE}
+
+
+@dataclass(frozen=True)
+class VaryingLayout:
+    """Where each varying lives in the packed ``(N, K)`` array.
+
+    ``fields`` is a tuple of ``(name, start, width, scalar)``; ``modes`` is ``(K,)`` int8, the
+    interpolation code of each column (0 smooth, 1 flat, 2 noperspective).
+    """
+
+    fields: tuple
+    modes: np.ndarray
+
+    @property
+    def width(self):
+        return len(self.modes)
+
+    def unpack(self, packed):
+        """Split a packed ``(F, K)`` array into a dict of ``(F,)`` / ``(F, k)`` views."""
+        return {
+            name: packed[:, s] if scalar else packed[:, s : s + w]
+            for name, s, w, scalar in self.fields
+        }
+
+
+@dataclass(frozen=True)
+class VertexOutput:
+    """What the vertex processor hands to primitive assembly."""
+
+    position: np.ndarray  # (N, 4) float32 clip coordinates
+    varyings: np.ndarray  # (N, K) float32 packed varyings
+    layout: VaryingLayout
+
+
+def check_attributes(attributes):
+    """Check the attribute arrays of a draw; return ``(Inputs, N)``.
+
+    Every attribute must be a numeric array with one row per vertex, all with the same count.
+    """
+    if not isinstance(attributes, dict) or not attributes:
+        raise ShapeError(
+            "attributes must be a non-empty dict of name -> array (N,) or (N, k), "
+            f"got {type(attributes).__name__}"
+        )
+    out, n = Inputs(), None
+    for name, value in attributes.items():
+        a = np.asarray(value)
+        if a.dtype.kind not in "fiub" or a.ndim not in (1, 2):
+            raise ShapeError(
+                f"attribute {name!r} must be a numeric array of shape (N,) or (N, k), "
+                f"got dtype {a.dtype} and shape {a.shape}"
+            )
+        if n is None:
+            n = a.shape[0]
+        elif a.shape[0] != n:
+            raise ShapeError(
+                f"attribute {name!r} has {a.shape[0]} rows but an earlier attribute has {n}; "
+                "every attribute needs one row per vertex"
+            )
+        out[name] = a
+    return out, n
+
+
+def run_vertex_shader(program, attributes, n, uniforms):
+    """Call the program's vertex shader and check and pack what it returns.
+
+    Returns
+    -------
+    VertexOutput
+    """
+    result = program.vertex(attributes, uniforms)
+    if not isinstance(result, dict) or "gl_Position" not in result:
+        raise ShaderError(
+            "the vertex shader must return a dict with 'gl_Position' (N, 4) and named varyings, "
+            f"got {type(result).__name__}"
+            + (f" with keys {sorted(result)}" if isinstance(result, dict) else "")
+        )
+    pos = np.asarray(result["gl_Position"])
+    if pos.shape != (n, 4) or pos.dtype.kind not in "fiu":
+        raise ShaderError(
+            f"the vertex shader's gl_Position must be a numeric ({n}, 4) array (one clip "
+            f"position per vertex), got dtype {pos.dtype} and shape {pos.shape}"
+        )
+    fields, columns, modes, start = [], [], [], 0
+    for name, value in result.items():
+        if name == "gl_Position":
+            continue
+        a = np.asarray(value)
+        if a.dtype.kind not in "fiub" or a.ndim not in (1, 2) or a.shape[0] != n:
+            raise ShaderError(
+                f"the vertex shader's varying {name!r} must be a numeric array ({n},) or "
+                f"({n}, k), got dtype {a.dtype} and shape {a.shape}"
+            )
+        scalar = a.ndim == 1
+        col = a.reshape(n, -1).astype(np.float32)
+        fields.append((name, start, col.shape[1], scalar))
+        columns.append(col)
+        modes += [_QCODE[program.qualifier(name)]] * col.shape[1]
+        start += col.shape[1]
+    unknown = set(program.qualifiers) - {f[0] for f in fields}
+    if unknown:
+        raise ShaderError(
+            f"the program declares qualifiers for {sorted(unknown)}, which the vertex shader "
+            f"does not return; it returns {[f[0] for f in fields]}"
+        )
+    packed = np.concatenate(columns, axis=1) if columns else np.zeros((n, 0), np.float32)
+    layout = VaryingLayout(tuple(fields), np.array(modes, dtype=np.int8))
+    return VertexOutput(np.ascontiguousarray(pos, dtype=np.float32), packed, layout)
