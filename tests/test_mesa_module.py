@@ -56,25 +56,34 @@ def test_renderer_strings(gl):
 
 
 def test_smooth_and_noperspective_interpolation(gl):
-    # One big triangle covering the screen; colour = ((x_ndc + 1) / 2, (y_ndc + 1) / 2).
-    xy = np.array([[-1, -1], [3, -1], [-1, 3]], np.float32)
-    col = np.concatenate([(xy + 1) / 2, np.zeros((3, 1)), np.ones((3, 1))], 1).astype(np.float32)
-    W, H = 16, 8
-    expect_r = np.round((np.arange(W) + 0.5) / W * 255)
-    expect_g = np.round((np.arange(H) + 0.5) / H * 255)[::-1]  # top row first
-    flat_w = np.concatenate([xy, np.zeros((3, 1)), np.ones((3, 1))], 1).astype(np.float32)
-    w = np.array([1.0, 2.0, 4.0], np.float32)[:, None]
-    varied_w = flat_w * w  # same screen triangle, different w per vertex
-    for positions, qualifier, linear in [(flat_w, "smooth", True), (varied_w, "noperspective", True),
-                                         (varied_w, "smooth", False)]:
-        res = gl.render_both(W, H, positions, varyings={"color": (col, qualifier)},
+    # The lower-left half of an 8x8 screen, colour (r, g) = window barycentrics of vertices 1, 2.
+    # With w = 1, or with any w and noperspective, r and g are linear in window space; smooth
+    # with w = (1, 2, 4) is perspective-correct (eq. 14.9). The triangle stays inside the clip
+    # volume: Mesa 22.3 (draw module) mis-clips noperspective varyings when w differs.
+    W = 8
+    xy = np.array([[-1, -1], [1, -1], [-1, 1]], np.float32)
+    col = np.array([[0, 0, 0, 1], [1, 0, 0, 1], [0, 1, 0, 1]], np.float32)
+    ndc = np.concatenate([xy, np.zeros((3, 1)), np.ones((3, 1))], 1).astype(np.float32)
+    w = np.array([1.0, 2.0, 4.0], np.float32)
+    j, i = np.mgrid[0:W, 0:W]  # top-first rows j, columns i
+    b1, b2 = (i + 0.5) / W, (W - j - 0.5) / W  # window barycentrics of vertices 1 and 2
+    inside = (i + (W - 1 - j)) < W - 1  # centres strictly inside the triangle
+    b0 = 1 - b1 - b2
+    den = b0 / w[0] + b1 / w[1] + b2 / w[2]
+    cases = [
+        (ndc, "smooth", b1, b2),
+        (ndc * w[:, None], "noperspective", b1, b2),
+        (ndc * w[:, None], "smooth", (b1 / w[1]) / den, (b2 / w[2]) / den),
+    ]
+    for positions, qualifier, er, eg in cases:
+        res = gl.render_both(W, W, positions, varyings={"color": (col, qualifier)},
                              fragment_glsl=VARY_FS)
         for driver, r in res.items():
             c = r["color"].astype(int)
-            ok = (np.abs(c[:, :, 0] - expect_r[None, :]).max() <= 1
-                  and np.abs(c[:, :, 1] - expect_g[:, None]).max() <= 1)
-            assert ok == linear, (driver, qualifier)
-            assert (c[:, :, 3] == 255).all()
+            assert np.abs(c[..., 0] - np.round(er * 255))[inside].max() <= 1, (driver, qualifier)
+            assert np.abs(c[..., 1] - np.round(eg * 255))[inside].max() <= 1, (driver, qualifier)
+            assert (c[..., 3][inside] == 255).all()
+            assert (c[..., 3][(i + (W - 1 - j)) > W - 1] == 0).all()  # outside: cleared
 
 
 def test_flat_uses_last_vertex(gl):
@@ -178,6 +187,31 @@ def test_texture_mipmaps_given_and_generated(gl):
         assert r["color"][0, 0, 3] == 255
 
 
+def test_texture_lod_parameters_and_mirrored_repeat(gl):
+    # Four 2x2-pixel quads side by side, each showing an 8x8 texture (lambda = 2) with different
+    # LOD state; a fifth draw on top of the right half samples a 1x2 texture with mirrored_repeat.
+    colours = [(255, 0, 0, 255), (0, 255, 0, 255), (0, 0, 255, 255), (255, 255, 0, 255)]
+    levels = [np.full((8 >> i, 8 >> i, 4), colours[i], np.uint8) for i in range(4)]
+    params = [{}, dict(lod_bias=1.0), dict(max_level=1), dict(min_lod=-5.0, lod_bias=-2.0)]
+    expect = [colours[2], colours[3], colours[1], colours[0]]
+    draws = []
+    for k, extra in enumerate(params):
+        tex = dict(levels=levels, min_filter="nearest_mipmap_nearest", mag_filter="nearest", **extra)
+        draws.append(dict(positions=quad(0.0, -1 + k / 2, -0.5 + k / 2), textures={"tex": tex}))
+    res = gl.render_both(8, 2, varyings={"uv": (QUAD_UV, "smooth")}, fragment_glsl=TEX_FS,
+                         draws=draws)
+    for r in res.values():
+        for k, colour in enumerate(expect):
+            assert (r["color"][:, 2 * k:2 * k + 2] == colour).all(), k
+        assert r["seconds"] >= 0
+    img = np.array([[[255, 0, 0, 255], [0, 255, 0, 255]]], np.uint8)  # red, green
+    tex = dict(levels=[img], min_filter="nearest", mag_filter="nearest", wrap_s="mirrored_repeat")
+    res = gl.render_both(8, 1, QUAD, varyings={"uv": (QUAD_UV * 2, "smooth")}, fragment_glsl=TEX_FS,
+                         textures={"tex": tex})
+    for r in res.values():  # s in [0, 2): R G then mirrored G R, each texel 2 pixels wide
+        assert [int(np.argmax(p[:3])) for p in r["color"][0]] == [0, 0, 1, 1, 1, 1, 0, 0]
+
+
 def test_glsl_error_is_shader_error(gl):
     with pytest.raises(ShaderError, match="frag_color"):
         gl.render("llvmpipe", 2, 2, QUAD, fragment_glsl="out vec4 frag_color;\nvoid main() { frag_color = nope; }")
@@ -220,3 +254,20 @@ def test_error_classes():
     assert issubclass(mesa.MesaError, ParvoError)
     with pytest.raises(StateError):
         mesa.render_both(2, 2, QUAD, fragment_glsl=CONST_FS, driver="llvmpipe")
+
+
+def test_egl_failure_is_mesa_unavailable(monkeypatch):
+    # A glvnd vendor list naming no driver: EGL finds no device. Works with or without Mesa.
+    monkeypatch.setenv("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent/parvo_no_vendor.json")
+    with pytest.raises(mesa.MesaUnavailable, match="apt-get install|moderngl"):
+        mesa.render("llvmpipe", 2, 2, QUAD, fragment_glsl=CONST_FS)
+
+
+def test_missing_moderngl_is_mesa_unavailable(monkeypatch):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a, **k: None if name == "moderngl" else real(name, *a, **k))
+    with pytest.raises(mesa.MesaUnavailable, match="moderngl is not installed"):
+        mesa.render("softpipe", 2, 2, QUAD, fragment_glsl=CONST_FS)

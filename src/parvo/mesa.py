@@ -34,14 +34,17 @@ and ``main``), with ``#line 1`` so GLSL error messages give the caller's line nu
 
 from __future__ import annotations
 
+import atexit
 import functools
 import math
 import os
 import pickle
 import re
+import select
 import subprocess
 import sys
 import tempfile
+import threading
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -57,6 +60,7 @@ __all__ = [
     "why_unavailable",
     "render",
     "render_both",
+    "shutdown",
 ]
 
 DRIVERS = ("llvmpipe", "softpipe")
@@ -203,8 +207,10 @@ def render(
 
     The framebuffer is RGBA8 colour and 24-bit depth, single-sampled, with a full-size viewport,
     cleared to ``clear_color`` and ``clear_depth`` (with all masks on) before the first draw.
-    Returns ``dict(color=(H, W, 4) uint8, depth=(H, W) float32, renderer=str, version=str)``,
-    images top row first.
+    Returns ``dict(color=(H, W, 4) uint8, depth=(H, W) float32, renderer=str, version=str,
+    seconds=float)``, images top row first; ``seconds`` is the wall time in the GL process from
+    the first draw call through ``glFinish`` (no process start, context, upload or readback;
+    llvmpipe compiles shaders at the first draw, so that is included).
     """
     plan = _build_plan(
         driver, width, height, positions, varyings=varyings, indices=indices,
@@ -310,55 +316,178 @@ def _child_env(driver: str) -> dict:
     return env
 
 
+class _Worker:
+    """A long-lived GL subprocess for one driver (and one environment), serving plans in turn.
+
+    Starting Python, NumPy, moderngl and EGL costs ~0.2 s; a worker pays it once. Each plan still
+    gets a fresh GL context (released after the readback), so no GL state carries over.
+    """
+
+    def __init__(self, driver: str, env: dict):
+        self.driver = driver
+        self.pid = os.getpid()  # a fork must not talk to its parent's worker
+        self.lock = threading.Lock()
+        self.log = tempfile.TemporaryFile()
+        try:
+            self.proc = subprocess.Popen(
+                [sys.executable, "-c", _CHILD_SCRIPT, "--serve"], env=env,
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log,
+            )
+        except OSError as e:
+            self.log.close()
+            raise MesaUnavailable(f"parvo.mesa: could not start {sys.executable!r}: {e}") from e
+
+    def alive(self) -> bool:
+        return self.pid == os.getpid() and self.proc.poll() is None
+
+    def send(self, in_path: str, out_path: str) -> None:
+        try:
+            self.proc.stdin.write(f"{in_path}\t{out_path}\n".encode())
+            self.proc.stdin.flush()
+        except OSError as e:
+            self.stop()
+            raise MesaError(f"parvo.mesa: the {self.driver} worker is gone ({e}); "
+                            f"its log:\n{self.log_tail()}") from None
+
+    def wait(self, timeout: float) -> None:
+        ready, _, _ = select.select([self.proc.stdout], [], [], timeout)
+        if not ready:
+            self.stop()
+            raise MesaError(f"parvo.mesa: the {self.driver} render took longer than "
+                            f"{timeout:g} s and was stopped (parvo.mesa.TIMEOUT_S sets the limit)")
+        if self.proc.stdout.readline() != b"done\n":
+            self.stop()
+            raise MesaError(f"parvo.mesa: the {self.driver} worker died (exit status "
+                            f"{self.proc.returncode}); its log:\n{self.log_tail()}")
+
+    def log_tail(self) -> str:
+        try:
+            self.log.seek(0)
+            return self.log.read().decode(errors="replace").strip()[-4000:]
+        except (OSError, ValueError):
+            return ""
+
+    def stop(self) -> None:
+        if self.pid != os.getpid():
+            return
+        if self.proc.poll() is None:
+            try:
+                self.proc.stdin.close()
+                self.proc.wait(timeout=2)
+            except (OSError, subprocess.TimeoutExpired):
+                self.proc.kill()
+                self.proc.wait()
+        for f in (self.proc.stdin, self.proc.stdout, self.log):
+            try:
+                f.close()
+            except OSError:
+                pass
+
+
+_workers: dict[str, tuple[tuple, _Worker]] = {}
+_workers_lock = threading.Lock()
+
+#: Whether renders reuse one long-lived subprocess per driver (fast) or start a fresh one each
+#: time. Environment variable PARVO_MESA_FRESH_PROCESS=1 also asks for fresh ones.
+REUSE_PROCESSES = True
+
+
+def shutdown() -> None:
+    """Stop the worker subprocesses (they also stop when this process exits)."""
+    with _workers_lock:
+        workers = [w for _, w in _workers.values()]
+        _workers.clear()
+    for w in workers:
+        with w.lock:
+            w.stop()
+
+
+atexit.register(shutdown)
+
+
+def _worker(driver: str, env: dict) -> _Worker:
+    key = tuple(sorted(env.items()))
+    with _workers_lock:
+        old = _workers.get(driver)
+        if old is not None and old[0] == key and old[1].alive():
+            return old[1]
+        worker = _Worker(driver, env)
+        _workers[driver] = (key, worker)
+    if old is not None:  # environment changed or worker died: retire the old one
+        with old[1].lock:
+            old[1].stop()
+    return worker
+
+
 class _Job:
-    def __init__(self, driver, tmp, out_path, proc):
-        self.driver, self.tmp, self.out_path, self.proc = driver, tmp, out_path, proc
+    def __init__(self, driver, tmp, out_path, proc=None, worker=None):
+        self.driver, self.tmp, self.out_path = driver, tmp, out_path
+        self.proc, self.worker = proc, worker
 
 
 def _start(plan: dict) -> _Job:
     tmp = tempfile.TemporaryDirectory(prefix="parvo-mesa-")
     in_path = os.path.join(tmp.name, "plan.pickle")
     out_path = os.path.join(tmp.name, "result.pickle")
-    with open(in_path, "wb") as f:
-        pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
     try:
-        proc = subprocess.Popen(
-            [sys.executable, "-c", _CHILD_SCRIPT, in_path, out_path],
-            env=_child_env(plan["driver"]),
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-        )
-    except OSError as e:
+        with open(in_path, "wb") as f:
+            pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
+        env = _child_env(plan["driver"])
+        if REUSE_PROCESSES and os.environ.get("PARVO_MESA_FRESH_PROCESS") != "1":
+            worker = _worker(plan["driver"], env)
+            worker.lock.acquire()
+            try:
+                if not worker.alive():
+                    raise MesaError(f"parvo.mesa: the {plan['driver']} worker died; its "
+                                    f"log:\n{worker.log_tail()}")
+                worker.send(in_path, out_path)
+            except BaseException:
+                worker.lock.release()
+                raise
+            return _Job(plan["driver"], tmp, out_path, worker=worker)
+        try:
+            proc = subprocess.Popen(
+                [sys.executable, "-c", _CHILD_SCRIPT, in_path, out_path], env=env,
+                stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            )
+        except OSError as e:
+            raise MesaUnavailable(f"parvo.mesa: could not start {sys.executable!r}: {e}") from e
+    except BaseException:
         tmp.cleanup()
-        raise MesaUnavailable(f"parvo.mesa: could not start {sys.executable!r}: {e}") from e
-    return _Job(plan["driver"], tmp, out_path, proc)
+        raise
+    return _Job(plan["driver"], tmp, out_path, proc=proc)
 
 
 def _abandon(job: _Job) -> None:
-    if job.proc.poll() is None:
-        job.proc.kill()
-    job.proc.communicate()
-    job.tmp.cleanup()
+    try:
+        _finish(job)
+    except Exception:
+        pass
 
 
 def _finish(job: _Job) -> dict:
     try:
-        try:
-            output, _ = job.proc.communicate(timeout=TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            job.proc.kill()
-            job.proc.communicate()
-            raise MesaError(
-                f"parvo.mesa: the {job.driver} render took longer than {TIMEOUT_S:g} s and was "
-                "stopped (parvo.mesa.TIMEOUT_S sets the limit)"
-            ) from None
-        text = output.decode(errors="replace").strip()
-        if not os.path.exists(job.out_path):
-            raise MesaError(
-                f"parvo.mesa: the {job.driver} subprocess exited with status "
-                f"{job.proc.returncode} without a result; its output:\n{text[-4000:]}"
-            )
+        if job.worker is not None:
+            try:
+                job.worker.wait(TIMEOUT_S)
+            finally:
+                job.worker.lock.release()
+        else:
+            try:
+                output, _ = job.proc.communicate(timeout=TIMEOUT_S)
+            except subprocess.TimeoutExpired:
+                job.proc.kill()
+                job.proc.communicate()
+                raise MesaError(
+                    f"parvo.mesa: the {job.driver} render took longer than {TIMEOUT_S:g} s and "
+                    "was stopped (parvo.mesa.TIMEOUT_S sets the limit)"
+                ) from None
+            if not os.path.exists(job.out_path):
+                text = output.decode(errors="replace").strip()
+                raise MesaError(
+                    f"parvo.mesa: the {job.driver} subprocess exited with status "
+                    f"{job.proc.returncode} without a result; its output:\n{text[-4000:]}"
+                )
         with open(job.out_path, "rb") as f:
             payload = pickle.load(f)
     finally:
@@ -574,18 +703,22 @@ def _texture(name: str, spec: Any, where: str) -> dict:
         if arr.shape != expect:
             raise ShapeError(f"parvo.mesa: {what}: level {i} must have shape {expect} (level i "
                              f"is max(1, floor(size / 2^i)), same channels), got {arr.shape}")
-    if len(arrays) > int(math.log2(max(h0, w0))) + 1:
+    most = max(h0, w0).bit_length()  # floor(log2(max(w, h))) + 1 (§8.14.3)
+    if len(arrays) > most:
         raise ShapeError(f"parvo.mesa: {what}: {len(arrays)} levels given, a {w0}x{h0} texture "
-                         f"has at most {int(math.log2(max(h0, w0))) + 1}")
+                         f"has at most {most}")
     generate = bool(spec.get("generate_mipmaps", False))
     if generate and len(arrays) > 1:
         raise StateError(f"parvo.mesa: {what}: give either several levels or "
                          "generate_mipmaps=True, not both")
     base_level = _integer(f"{what}: base_level", spec.get("base_level", 0))
+    if base_level >= len(arrays):
+        raise StateError(f"parvo.mesa: {what}: base_level {base_level} has no image: "
+                         f"{len(arrays)} level(s) given (levels[i] is level i)")
     max_level = spec.get("max_level")
     if max_level is None:
         # User levels: stop at the last level given, so the texture is complete (§8.17).
-        max_level = 1000 if generate else base_level + len(arrays) - 1
+        max_level = 1000 if generate else len(arrays) - 1
     max_level = _integer(f"{what}: max_level", max_level)
     max_aniso = _number(f"{what}: max_anisotropy", spec.get("max_anisotropy", 1.0))
     if max_aniso < 1.0:
@@ -738,7 +871,7 @@ def _build_plan(driver, width, height, positions=None, *, fragment_glsl, varying
 # as ``python -c _CHILD_SCRIPT plan.pickle result.pickle`` with the driver's environment set.
 
 _CHILD_SCRIPT = r'''
-import ctypes, ctypes.util, pickle, sys, traceback
+import ctypes, ctypes.util, os, pickle, sys, time, traceback
 
 INSTALL_HINT = ("install the Mesa EGL drivers (Debian/Ubuntu: "
                 "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)")
@@ -914,6 +1047,8 @@ def run(plan):
             raise Fail("shader", f"GLSL did not compile or link:\n{e}\n--- fragment shader "
                        f"---\n{fs}")
     textures = [make_texture(moderngl, ctx, gl, spec) for spec in plan["textures"]]
+    ctx.finish()
+    t0 = time.perf_counter()
 
     for d in plan["draws"]:
         prog = programs[d["program"]]
@@ -968,12 +1103,13 @@ def run(plan):
             ibo.release()
 
     ctx.finish()
+    seconds = time.perf_counter() - t0
     color = np.frombuffer(fbo.read(components=4, dtype="f1"), np.uint8).reshape(h, w, 4)
     depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"),
                           np.float32).reshape(h, w)
     gl.check("the readback")
     return dict(color=np.ascontiguousarray(color[::-1]),
-                depth=np.ascontiguousarray(depth[::-1]), **info)
+                depth=np.ascontiguousarray(depth[::-1]), seconds=seconds, **info)
 
 
 def main(in_path, out_path):
@@ -989,5 +1125,19 @@ def main(in_path, out_path):
         pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
 
 
-main(sys.argv[1], sys.argv[2])
+def serve():
+    # Protocol on the original stdout: one "done" line per plan; anything libraries print to
+    # stdout goes to stderr instead, so it cannot corrupt the protocol.
+    proto = os.fdopen(os.dup(1), "wb", buffering=0)
+    os.dup2(2, 1)
+    for line in sys.stdin.buffer:
+        in_path, out_path = line.decode().rstrip("\n").split("\t")
+        main(in_path, out_path)
+        proto.write(b"done\n")
+
+
+if sys.argv[1] == "--serve":
+    serve()
+else:
+    main(sys.argv[1], sys.argv[2])
 '''

@@ -6,7 +6,8 @@ Steps, each a kernel in :mod:`parvo._kernels.raster`:
    (8 subpixel bits), facing from the signed area and face culling (§14.6.1), pixel bounds.
 2. **Binning**: triangles listed per 64x64 tile, in primitive order; tiles run in parallel.
 3. **Coverage**: a pixel centre is inside when all three edge functions are >= 0, and on an
-   edge only for top or left edges (the top-left fill rule), so every pixel centre of a
+   edge only for left and bottom edges (Direct3D's top-left rule in framebuffer memory order,
+   as llvmpipe and GPUs apply it to framebuffer objects), so every pixel centre of a
    triangulated region is covered exactly once.
 4. Either **visibility** (opaque draws: the winning triangle per pixel, in primitive order)
    then its **quads**, or all covered **quads** in primitive order (blending, discard).

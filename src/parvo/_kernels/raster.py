@@ -2,7 +2,7 @@
 
 Window coordinates are snapped to fixed point with ``SUBPIXEL_BITS`` fractional bits; edge
 functions are then exact 64-bit integers, so coverage is decided exactly and the fill rule
-(top-left, §14.6 / SPEC.md) makes shared edges watertight.
+(see ``_owns_edge``; §14.6.1 leaves the choice open) makes shared edges watertight.
 
 Conventions: window y grows upwards (GL), rows of the buffers are window y. A triangle is
 stored counter-clockwise; edge k is the edge opposite vertex k, and its edge function at a
@@ -25,11 +25,16 @@ def _edge(xa, ya, xb, yb, px, py):
 
 
 @njit(cache=True, inline="always")
-def _is_top_left(xa, ya, xb, yb):
-    # In y-up window coordinates a ccw triangle's left edges go down (dy < 0), its top edge
-    # goes left (dy == 0, dx < 0).
+def _owns_edge(xa, ya, xb, yb):
+    """Whether pixel centres exactly on edge a -> b of a ccw triangle are inside.
+
+    The fill rule is Direct3D's top-left rule applied in framebuffer memory order (row 0
+    first), as GPUs and llvmpipe rasterize into framebuffer objects. Row 0 is GL's bottom
+    row, so in y-up window coordinates left and *bottom* edges are inclusive: a ccw
+    triangle's left edges go down (dy < 0), its bottom edge goes right (dy == 0, dx > 0).
+    """
     dy = yb - ya
-    return dy < 0 or (dy == 0 and xb - xa < 0)
+    return dy < 0 or (dy == 0 and xb - xa > 0)
 
 
 @njit(cache=True, parallel=True)
@@ -90,7 +95,7 @@ def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0
             X[t, k] = xs[k]
             Y[t, k] = ys[k]
             a, b = (k + 1) % 3, (k + 2) % 3
-            bias[t, k] = 0 if _is_top_left(xs[a], ys[a], xs[b], ys[b]) else 1
+            bias[t, k] = 0 if _owns_edge(xs[a], ys[a], xs[b], ys[b]) else 1
         area[t] = a2
         # Pixel centres px + 1/2 that can lie inside: ceil((min - HALF) / ONE) ...
         x0 = -((HALF - min(xs[0], xs[1], xs[2])) // ONE)
