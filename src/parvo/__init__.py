@@ -33,10 +33,17 @@ _LAZY = {
     "dFdyCoarse": "interpolation",
     "fwidth": "interpolation",
     "fwidthCoarse": "interpolation",
+    "Texture": "textures",
+    "texture": "textures",
+    "textureLod": "textures",
+    "textureGrad": "textures",
+    "texelFetch": "textures",
+    "textureSize": "textures",
+    "textureQueryLod": "textures",
 }
 
 __all__ = ["ParvoError", "ShapeError", "StateError", "ShaderError", "Framebuffer", "Program",
-           "Blend", "transforms", *_LAZY]
+           "Blend", "transforms", "scene", "textures", *_LAZY]
 
 
 def __getattr__(name):
@@ -44,6 +51,6 @@ def __getattr__(name):
         value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
         globals()[name] = value
         return value
-    if name == "transforms":
-        return import_module(".transforms", __name__)
+    if name in ("transforms", "scene", "textures", "mesa"):
+        return import_module(f".{name}", __name__)
     raise AttributeError(f"module 'parvo' has no attribute {name!r}")

@@ -1,0 +1,251 @@
+"""Texture sampling kernels (§8.14, §8.15): wrap, fetch, filter inside a level, filter
+between levels, level of detail, anisotropy.
+
+A texture reaches these kernels as one packed array: ``data`` (total, 4) float32 holding every
+level's texels row after row (row 0 is t = 0, the image's bottom), with ``offs``, ``ws``, ``hs``
+(L,) giving where each level starts and its size. ``codes`` = (min_filter, mag_filter, wrap_s,
+wrap_t) follow :mod:`parvo.textures.state`; ``params`` = (lod_bias, min_lod, max_lod,
+max_anisotropy); ``levels`` = (level_base, q) with q the last level sampled.
+
+Careful with negative coordinates: texel indices come from ``floor``, never from truncation,
+or the texels left of s = 0 come out one off and you get 1-texel bands.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..textures.state import MAX_TEXTURE_LOD_BIAS
+
+# Texture coordinates are clamped to this magnitude before floor(), so texel indices always
+# fit in int64 (far beyond any texture size; repeat and mirror modes are unaffected at the
+# float32 precision coordinates arrive with).
+_COORD_LIMIT = 2.0 ** 40
+
+
+@njit(cache=True, inline="always")
+def wrap(c, n, mode):
+    """Wrap an integer texel coordinate c of a level with n texels (table 8.20).
+
+    Returns the texel index, or -1 for a texel that reads the border colour.
+    """
+    if mode == 0:  # repeat
+        return c % n
+    if mode == 1:  # clamp_to_edge
+        return min(max(c, 0), n - 1)
+    if mode == 2:  # clamp_to_border: -1 and n (and beyond) read the border
+        return c if 0 <= c < n else -1
+    if mode == 3:  # mirrored_repeat: (n - 1) - mirror((c mod 2n) - n)
+        m = c % (2 * n) - n
+        return (n - 1) - (m if m >= 0 else -(1 + m))
+    # mirror_clamp_to_edge: clamp(mirror(c), 0, n - 1)
+    return min(c if c >= 0 else -(1 + c), n - 1)
+
+
+@njit(cache=True, inline="always")
+def _accumulate_texel(data, off, w, i, j, border, weight, out):
+    if i < 0 or j < 0:
+        for c in range(4):
+            out[c] += weight * border[c]
+    else:
+        k = off + j * w + i
+        for c in range(4):
+            out[c] += weight * data[k, c]
+
+
+@njit(cache=True)
+def sample_level(data, off, w, h, s, t, linear, ws, wt, border, weight, out):
+    """Add ``weight`` x the NEAREST or LINEAR sample of one level at (s, t) to ``out``."""
+    u = s * w
+    v = t * h
+    if not linear:
+        # NEAREST: i = wrap(floor(u)).
+        i = wrap(np.int64(math.floor(u)), w, ws)
+        j = wrap(np.int64(math.floor(v)), h, wt)
+        _accumulate_texel(data, off, w, i, j, border, weight, out)
+        return
+    # LINEAR: i0 = floor(u - 1/2), alpha = frac(u - 1/2); bilinear blend of four texels.
+    fu = math.floor(u - 0.5)
+    fv = math.floor(v - 0.5)
+    a = (u - 0.5) - fu
+    b = (v - 0.5) - fv
+    i0, j0 = np.int64(fu), np.int64(fv)
+    i1, j1 = wrap(i0 + 1, w, ws), wrap(j0 + 1, h, wt)
+    i0, j0 = wrap(i0, w, ws), wrap(j0, h, wt)
+    _accumulate_texel(data, off, w, i0, j0, border, weight * (1 - a) * (1 - b), out)
+    _accumulate_texel(data, off, w, i1, j0, border, weight * a * (1 - b), out)
+    _accumulate_texel(data, off, w, i0, j1, border, weight * (1 - a) * b, out)
+    _accumulate_texel(data, off, w, i1, j1, border, weight * a * b, out)
+
+
+@njit(cache=True)
+def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight, out):
+    """Add weight x the sample at (s, t) with level of detail lam (§8.14.2, §8.14.3)."""
+    min_code, mag_linear, wrap_s, wrap_t = codes[0], codes[1] == 1, codes[2], codes[3]
+    if lam <= 0.0:
+        # Magnification: mag_filter on the base level.
+        sample_level(data, offs[base], ws_[base], hs_[base], s, t, mag_linear, wrap_s, wrap_t,
+                     border, weight, out)
+        return
+    mip = min_code >> 1
+    lin = (min_code & 1) == 1
+    if mip == 0:
+        sample_level(data, offs[base], ws_[base], hs_[base], s, t, lin, wrap_s, wrap_t,
+                     border, weight, out)
+    elif mip == 1:
+        # *_MIPMAP_NEAREST: d = base if lam <= 1/2, else base + ceil(lam + 1/2) - 1, <= q.
+        d = base
+        if lam > 0.5:
+            d = min(base + np.int64(math.ceil(lam + 0.5)) - 1, q)
+        sample_level(data, offs[d], ws_[d], hs_[d], s, t, lin, wrap_s, wrap_t, border,
+                     weight, out)
+    else:
+        # *_MIPMAP_LINEAR: blend levels floor(lam) and floor(lam) + 1 by frac(lam).
+        if lam >= q - base:
+            sample_level(data, offs[q], ws_[q], hs_[q], s, t, lin, wrap_s, wrap_t, border,
+                         weight, out)
+            return
+        d1 = base + np.int64(math.floor(lam))
+        f = lam - math.floor(lam)
+        d2 = min(d1 + 1, q)
+        sample_level(data, offs[d1], ws_[d1], hs_[d1], s, t, lin, wrap_s, wrap_t, border,
+                     weight * (1 - f), out)
+        sample_level(data, offs[d2], ws_[d2], hs_[d2], s, t, lin, wrap_s, wrap_t, border,
+                     weight * f, out)
+
+
+@njit(cache=True, inline="always")
+def _finite_coord(x):
+    return min(max(x, -_COORD_LIMIT), _COORD_LIMIT)
+
+
+@njit(cache=True)
+def footprint_lod(dsdx, dtdx, dsdy, dtdy, w, h, max_aniso):
+    """lambda_base, N and the major axis (ds, dt) of a pixel's footprint.
+
+    Scale factor rho = max(|d(u,v)/dx|, |d(u,v)/dy|) (eq. 8.11); with anisotropy
+    (ARB_texture_filter_anisotropic) N = min(ceil(rho_max / rho_min), max_anisotropy) samples
+    along the major axis at lambda = log2(rho_max / N).
+    """
+    rx = math.sqrt((dsdx * w) ** 2 + (dtdx * h) ** 2)
+    ry = math.sqrt((dsdy * w) ** 2 + (dtdy * h) ** 2)
+    if max_aniso <= 1.0:
+        rho = max(rx, ry)
+        lam = math.log2(rho) if rho > 0 else -math.inf
+        return lam, 1, 0.0, 0.0
+    rmax, rmin = max(rx, ry), min(rx, ry)
+    if rmax == 0.0:
+        return -math.inf, 1, 0.0, 0.0
+    n = max_aniso if rmin == 0.0 else min(math.ceil(rmax / rmin), max_aniso)
+    n_int = max(np.int64(n), 1)
+    lam = math.log2(rmax / n_int)
+    if rx >= ry:
+        return lam, n_int, dsdx, dtdx
+    return lam, n_int, dsdy, dtdy
+
+
+@njit(cache=True, inline="always")
+def _final_lod(lam_base, shader_bias, params):
+    # lambda' = lambda_base + clamp(bias_texobj + bias_shader); lambda = clamp(lambda', min, max)
+    bias = min(max(params[0] + shader_bias, -MAX_TEXTURE_LOD_BIAS), MAX_TEXTURE_LOD_BIAS)
+    lam = lam_base + bias
+    if lam != lam:  # NaN derivatives: sample the base level
+        lam = 0.0
+    return min(max(lam, params[1]), params[2])
+
+
+@njit(cache=True, parallel=True)
+def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,
+              bias, out):
+    """Sample a 2D texture at every fragment.
+
+    st : (F, 2) texture coordinates. mode 0: LOD from the 2x2 quads of ``st`` (``texture``),
+    one lambda per quad from its lower-left pixel as llvmpipe does; mode 1: from ``grads``
+    (F, 4) = (ds/dx, dt/dx, ds/dy, dt/dy) (``textureGrad``); mode 2: lambda_base = ``lods``
+    (F,) (``textureLod``: no bias, no anisotropy). ``bias`` (F,) is the shader's bias.
+    Fragments with a non-finite coordinate get (0, 0, 0, 0). ``out`` is (F, 4) float32.
+    """
+    F = st.shape[0]
+    base, q = levels[0], levels[1]
+    wb, hb = ws_[base], hs_[base]
+    max_aniso = params[3] if codes[0] >= 2 else 1.0
+    nq = (F + 3) // 4
+    for g in prange(nq):
+        acc = np.zeros(4)
+        f0 = 4 * g
+        f1 = min(f0 + 4, F)
+        # Level of detail for the quad (mode 0) or per fragment.
+        lam_q, n_q, ms_q, mt_q = 0.0, 1, 0.0, 0.0
+        if mode == 0 and f1 - f0 == 4:
+            lam_q, n_q, ms_q, mt_q = footprint_lod(
+                st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1],
+                st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1], wb, hb, max_aniso)
+        for f in range(f0, f1):
+            s, t = st[f, 0], st[f, 1]
+            if not (math.isfinite(s) and math.isfinite(t)):
+                for c in range(4):
+                    out[f, c] = 0.0
+                continue
+            s, t = _finite_coord(s), _finite_coord(t)
+            if mode == 0:
+                lam_b, n, ms, mt = lam_q, n_q, ms_q, mt_q
+            elif mode == 1:
+                lam_b, n, ms, mt = footprint_lod(grads[f, 0], grads[f, 1], grads[f, 2],
+                                                 grads[f, 3], wb, hb, max_aniso)
+            else:
+                lam_b, n, ms, mt = lods[f], 1, 0.0, 0.0
+            lam = _final_lod(lam_b, bias[f] if mode != 2 else -params[0], params)
+            acc[:] = 0.0
+            if n <= 1 or lam <= 0.0:
+                _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, 1.0, acc)
+            else:
+                # N samples spread evenly along the footprint's major axis.
+                for k in range(n):
+                    o = (k + 0.5) / n - 0.5
+                    _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s + o * ms,
+                                t + o * mt, lam, 1.0 / n, acc)
+            for c in range(4):
+                out[f, c] = acc[c]
+
+
+@njit(cache=True, parallel=True)
+def query_lod(st, ws_, hs_, levels, codes, params, out):
+    """textureQueryLod: (F, 2) = (level accessed relative to base, lambda' relative to base)."""
+    F = st.shape[0]
+    base, q = levels[0], levels[1]
+    wb, hb = ws_[base], hs_[base]
+    for g in prange((F + 3) // 4):
+        f0 = 4 * g
+        lam_b = 0.0
+        if f0 + 3 < F:
+            lam_b, n, ms, mt = footprint_lod(
+                st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1],
+                st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1], wb, hb,
+                params[3] if codes[0] >= 2 else 1.0)
+        lam_prime = lam_b + params[0]
+        lam = _final_lod(lam_b, 0.0, params)
+        mip = codes[0] >> 1
+        if mip == 0 or lam <= 0.0:
+            x = 0.0
+        elif mip == 1:
+            x = 0.0 if lam <= 0.5 else float(min(math.ceil(lam + 0.5) - 1, q - base))
+        else:
+            x = min(lam, float(q - base))
+        for f in range(f0, min(f0 + 4, F)):
+            out[f, 0] = x
+            out[f, 1] = lam_prime
+
+
+@njit(cache=True, parallel=True)
+def texel_fetch(data, off, w, h, ij, out):
+    """texelFetch: texel (i, j) of one level, no filtering or wrapping; outside: zeros."""
+    for f in prange(ij.shape[0]):
+        i, j = ij[f, 0], ij[f, 1]
+        if 0 <= i < w and 0 <= j < h:
+            k = off + j * w + i
+            for c in range(4):
+                out[f, c] = data[k, c]
+        else:
+            for c in range(4):
+                out[f, c] = 0.0

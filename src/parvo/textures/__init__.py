@@ -1,0 +1,10 @@
+"""Texture mapping: textures, mip pyramids, sampler state and GLSL's lookup functions."""
+
+from .functions import (texelFetch, texture, textureGrad, textureLod, textureQueryLod,
+                        textureSize)
+from .state import MAG_FILTERS, MIN_FILTERS, WRAP_MODES, SamplerState
+from .texture import Texture, mip_level_count, mip_level_size
+
+__all__ = ["Texture", "SamplerState", "MAG_FILTERS", "MIN_FILTERS", "WRAP_MODES",
+           "mip_level_count", "mip_level_size", "texture", "textureLod", "textureGrad",
+           "texelFetch", "textureSize", "textureQueryLod"]

@@ -1,0 +1,138 @@
+"""GLSL's texture functions, for fragment shaders written with NumPy.
+
+    texture(sampler, uv[, bias])        filtered lookup, LOD from the 2x2 quads of ``uv``
+    textureLod(sampler, uv, lod)        explicit level of detail
+    textureGrad(sampler, uv, dPdx, dPdy) explicit derivatives
+    texelFetch(sampler, ij, lod)        one texel, no filtering, no wrapping
+    textureSize(sampler, lod)           (width, height) of a level
+    textureQueryLod(sampler, uv)        (level accessed, computed lambda), as GLSL's
+
+``sampler`` is a :class:`parvo.Texture`; ``uv`` is (F, 2) with t = 0 the image's bottom row.
+Results are (F, 4) float32 RGBA. A non-finite coordinate samples (0, 0, 0, 0).
+"""
+
+import numpy as np
+
+from .._kernels import sampling as _k
+from ..errors import ShapeError
+from .texture import Texture
+
+__all__ = ["texture", "textureLod", "textureGrad", "texelFetch", "textureSize",
+           "textureQueryLod"]
+
+
+def _check(sampler, uv, name):
+    if not isinstance(sampler, Texture):
+        raise ShapeError(f"{name}: sampler must be a parvo.Texture, got {type(sampler).__name__}")
+    st = np.asarray(uv)
+    if st.ndim != 2 or st.shape[1] != 2 or st.dtype.kind not in "fiu":
+        raise ShapeError(f"{name}: coordinates must be a numeric (F, 2) array, got dtype "
+                         f"{st.dtype} and shape {st.shape}")
+    return np.ascontiguousarray(st, dtype=np.float64)
+
+
+def _per_fragment(value, n, name, what):
+    a = np.asarray(value, np.float64)
+    if a.ndim == 0:
+        return np.full(n, float(a))
+    if a.shape == (n, 1):
+        a = a[:, 0]
+    if a.shape != (n,):
+        raise ShapeError(f"{name}: {what} must be a number or an ({n},) array, got shape {a.shape}")
+    return np.ascontiguousarray(a)
+
+
+def _run(sampler, st, mode, grads, lods, bias):
+    data, offs, ws, hs = sampler.packed()
+    sampler._check_complete()
+    st_ = sampler.state
+    out = np.empty((len(st), 4), np.float32)
+    _k.sample_2d(data, offs, ws, hs, np.array([sampler.base_level, sampler.q], np.int64),
+                 st_.codes(), st_.params(), np.array(st_.border_color), st, mode, grads, lods,
+                 bias, out)
+    return out
+
+
+_NO_GRADS = np.zeros((0, 4))
+_NONE = np.zeros(0)
+
+
+def texture(sampler, uv, bias=0.0):
+    """GLSL ``texture``: the level of detail comes from the 2x2 quads of ``uv``.
+
+    ``uv`` must be a per-fragment array in quad order (what a fragment shader gets); ``bias``
+    (a number or (F,)) is added to lambda as GLSL's optional bias argument.
+    """
+    st = _check(sampler, uv, "texture")
+    if len(st) % 4:
+        raise ShapeError(
+            f"texture: coordinates must come in 2x2 quads (a multiple of 4 rows, as in a "
+            f"fragment shader), got {len(st)}; use textureLod or textureGrad elsewhere"
+        )
+    return _run(sampler, st, 0, _NO_GRADS, _NONE, _per_fragment(bias, len(st), "texture", "bias"))
+
+
+def textureLod(sampler, uv, lod):
+    """GLSL ``textureLod``: sample with lambda_base = ``lod`` (a number or (F,))."""
+    st = _check(sampler, uv, "textureLod")
+    lods = _per_fragment(lod, len(st), "textureLod", "lod")
+    return _run(sampler, st, 2, _NO_GRADS, lods, np.zeros(len(st)))
+
+
+def textureGrad(sampler, uv, dPdx, dPdy):
+    """GLSL ``textureGrad``: the footprint from explicit derivatives (F, 2) of ``uv``."""
+    st = _check(sampler, uv, "textureGrad")
+    gx, gy = np.asarray(dPdx, np.float64), np.asarray(dPdy, np.float64)
+    if gx.shape != st.shape or gy.shape != st.shape:
+        raise ShapeError(f"textureGrad: dPdx and dPdy must have the shape of uv {st.shape}, "
+                         f"got {gx.shape} and {gy.shape}")
+    grads = np.ascontiguousarray(np.concatenate([gx, gy], axis=1))
+    return _run(sampler, st, 1, grads, _NONE, np.zeros(len(st)))
+
+
+def texelFetch(sampler, ij, lod=0):
+    """GLSL ``texelFetch``: texel (i, j) of level base_level + lod; j = 0 is the bottom row.
+
+    Texels outside the level read (0, 0, 0, 0) (GL leaves them undefined).
+    """
+    if not isinstance(sampler, Texture):
+        raise ShapeError(f"texelFetch: sampler must be a parvo.Texture, got "
+                         f"{type(sampler).__name__}")
+    a = np.asarray(ij)
+    if a.ndim != 2 or a.shape[1] != 2 or a.dtype.kind not in "iu":
+        raise ShapeError(f"texelFetch: coordinates must be an integer (F, 2) array, got dtype "
+                         f"{a.dtype} and shape {a.shape}")
+    level = sampler.base_level + int(lod)
+    data, offs, ws, hs = sampler.packed()
+    if not 0 <= level < len(ws) or sampler._levels[level] is None:
+        raise ShapeError(f"texelFetch: lod {lod} (level {level}) does not exist; the texture "
+                         f"has levels 0 to {len(ws) - 1}")
+    out = np.empty((len(a), 4), np.float32)
+    _k.texel_fetch(data, offs[level], ws[level], hs[level],
+                   np.ascontiguousarray(a, dtype=np.int64), out)
+    return out
+
+
+def textureSize(sampler, lod=0):
+    """GLSL ``textureSize``: (width, height) of level base_level + lod."""
+    if not isinstance(sampler, Texture):
+        raise ShapeError(f"textureSize: sampler must be a parvo.Texture, got "
+                         f"{type(sampler).__name__}")
+    return sampler.size(int(lod))
+
+
+def textureQueryLod(sampler, uv):
+    """GLSL ``textureQueryLod``: (F, 2) float32.
+
+    x: the mip level accessed, relative to base_level (fractional between two levels for
+    *_mipmap_linear); y: the computed lambda' = lambda_base + lod_bias, before clamping.
+    """
+    st = _check(sampler, uv, "textureQueryLod")
+    if len(st) % 4:
+        raise ShapeError(f"textureQueryLod: coordinates must come in 2x2 quads, got {len(st)}")
+    _, _, ws, hs = sampler.packed()
+    out = np.empty((len(st), 2), np.float32)
+    s = sampler.state
+    _k.query_lod(st, ws, hs, np.array([sampler.base_level, sampler.q], np.int64), s.codes(),
+                 s.params(), out)
+    return out
