@@ -34,8 +34,8 @@ def interpolate(setup, quads, q0, q1, varyings, modes):
     values = np.empty((F, varyings.shape[1]), np.float32)
     coord = np.empty((F, 4), np.float32)
     s = setup
-    interpolate_quads(quads.tri, quads.qx, quads.qy, q0, q1, s.X, s.Y, s.Z, s.IW, s.vid,
-                      s.area, s.prov, varyings, modes, values, coord)
+    interpolate_quads(quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary,
+                      s.prov, varyings, modes, values, coord)
     return values, coord
 
 

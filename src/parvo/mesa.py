@@ -10,10 +10,17 @@ tolerance for that case (see ``DESIGN.md``).
 moderngl is an optional dependency (``pip install parvo[mesa]``) and needs the Mesa EGL drivers
 (Debian/Ubuntu: ``apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1``). Nothing here
 imports it in this process: Mesa picks its Gallium driver from environment variables when the EGL
-display starts, so every render runs in a fresh Python subprocess with those variables set
+display starts, so the GL work runs in a Python subprocess per driver with those variables set
 (``GALLIUM_DRIVER``, ``LIBGL_ALWAYS_SOFTWARE=1``, ``EGL_PLATFORM=surfaceless`` and glvnd pinned to
 Mesa's EGL vendor). Inputs are validated here, in the caller's process, and turned into a plain
-"plan" of arrays and GL enums; the child only executes the plan (see ``_CHILD_SCRIPT``).
+"plan" of arrays and GL enums, passed through a temporary pickle file; the child only executes
+the plan (see ``_CHILD_SCRIPT``) in a fresh GL context and pickles the result back.
+
+By default the subprocess for each driver stays alive and serves render after render (starting
+Python, NumPy, moderngl and EGL costs ~0.2 s, a render of a small case ~10 ms); it is restarted
+when the environment changes or it dies, and stopped by :func:`shutdown` or at exit. Set
+``parvo.mesa.REUSE_PROCESSES = False`` or ``PARVO_MESA_FRESH_PROCESS=1`` for one fresh
+subprocess per render. ``TIMEOUT_S`` bounds each render.
 
 Conventions are parvo's: arrays float32 with channels last, images top row first (the readback
 is flipped from GL's bottom-first rows, texture levels are flipped to GL's bottom-first rows on
@@ -285,13 +292,13 @@ def _probes() -> dict:
         try:
             jobs[d] = _start({"probe": True, "driver": d})
         except MesaError as e:
-            out[d] = f"{d}: {e}"
+            out[d] = str(e)
     for d, job in jobs.items():
         try:
             _finish(job)
             out[d] = None
         except MesaError as e:
-            out[d] = f"{d}: {e}"
+            out[d] = str(e)
     return out
 
 
@@ -352,7 +359,7 @@ class _Worker:
     def wait(self, timeout: float) -> None:
         ready, _, _ = select.select([self.proc.stdout], [], [], timeout)
         if not ready:
-            self.stop()
+            self.stop(kill=True)
             raise MesaError(f"parvo.mesa: the {self.driver} render took longer than "
                             f"{timeout:g} s and was stopped (parvo.mesa.TIMEOUT_S sets the limit)")
         if self.proc.stdout.readline() != b"done\n":
@@ -367,9 +374,11 @@ class _Worker:
         except (OSError, ValueError):
             return ""
 
-    def stop(self) -> None:
+    def stop(self, kill: bool = False) -> None:
         if self.pid != os.getpid():
             return
+        if kill and self.proc.poll() is None:
+            self.proc.kill()
         if self.proc.poll() is None:
             try:
                 self.proc.stdin.close()
@@ -405,8 +414,12 @@ def shutdown() -> None:
 atexit.register(shutdown)
 
 
+_VOLATILE_ENV = ("PYTEST_CURRENT_TEST",)  # changes on every test, irrelevant to GL
+
+
 def _worker(driver: str, env: dict) -> _Worker:
-    key = tuple(sorted(env.items()))
+    # A worker keeps the environment it started with; start another when it changes.
+    key = tuple(sorted((k, v) for k, v in env.items() if k not in _VOLATILE_ENV))
     with _workers_lock:
         old = _workers.get(driver)
         if old is not None and old[0] == key and old[1].alive():
@@ -434,12 +447,16 @@ def _start(plan: dict) -> _Job:
             pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
         env = _child_env(plan["driver"])
         if REUSE_PROCESSES and os.environ.get("PARVO_MESA_FRESH_PROCESS") != "1":
-            worker = _worker(plan["driver"], env)
-            worker.lock.acquire()
+            for attempt in range(3):  # another thread may retire the worker we got
+                worker = _worker(plan["driver"], env)
+                worker.lock.acquire()
+                if worker.alive():
+                    break
+                worker.lock.release()
+            else:
+                raise MesaError(f"parvo.mesa: the {plan['driver']} worker keeps dying; its "
+                                f"log:\n{worker.log_tail()}")
             try:
-                if not worker.alive():
-                    raise MesaError(f"parvo.mesa: the {plan['driver']} worker died; its "
-                                    f"log:\n{worker.log_tail()}")
                 worker.send(in_path, out_path)
             except BaseException:
                 worker.lock.release()
@@ -1020,13 +1037,26 @@ def make_texture(moderngl, ctx, gl, spec):
     return tex
 
 
+_RAW_GL = []
+
+
 def run(plan):
     moderngl, ctx = make_context(plan["driver"])
+    try:
+        return draw(moderngl, ctx, plan)
+    finally:
+        ctx.release()  # a fresh context per plan: no GL state carries over
+
+
+def draw(moderngl, ctx, plan):
     info = dict(renderer=ctx.info["GL_RENDERER"], version=ctx.info["GL_VERSION"])
     if plan.get("probe"):
         return info
     import numpy as np
-    gl = RawGL()
+    if not _RAW_GL:
+        _RAW_GL.append(RawGL())
+    gl = _RAW_GL[0]
+    gl.glGetError()  # start clean
     w, h = plan["width"], plan["height"]
     fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), 4, dtype="f1")],
                           depth_attachment=ctx.depth_renderbuffer((w, h)))

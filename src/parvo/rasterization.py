@@ -39,6 +39,7 @@ class TriangleSetup:
     area : (T,) int64 twice the fixed-point area, 0 for dropped (culled, degenerate) ones.
     bias : (T, 3) int64 fill-rule bias per edge. front : (T,) bool front facing.
     bbox : (T, 4) int32 inclusive pixel bounds (x0, y0, x1, y1) inside the scissor.
+    bary : (T, 6) float64 barycentric planes from the unsnapped window coordinates.
     start, tris : tile bins (see ``bin_triangles``); ntx, nty: tiles across and up.
     """
 
@@ -52,6 +53,7 @@ class TriangleSetup:
     bias: np.ndarray
     front: np.ndarray
     bbox: np.ndarray
+    bary: np.ndarray
     start: np.ndarray
     tris: np.ndarray
     ntx: int
@@ -93,15 +95,15 @@ def setup_triangles(position, triangles, state, fb_size):
     sx0, sy0 = max(vx, 0), max(vy, 0)
     sx1, sy1 = min(vx + vw, width), min(vy + vh, height)
     tris = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1, 3)
-    X, Y, Z, IW, vid, area, bias, front, bbox = _k.setup_triangles(
+    X, Y, Z, IW, vid, area, bias, front, bbox, bary = _k.setup_triangles(
         position, tris, float(vx), float(vy), float(vw), float(vh), zn, zf,
         state.front_ccw, state.cull, sx0, sy0, sx1, sy1,
     )
     ntx, nty = -(-width // TILE), -(-height // TILE)
     start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)
     prov = tris[:, 2].copy()
-    return TriangleSetup(X, Y, Z, IW, vid, prov, area, bias, front, bbox, start, tile_tris,
-                         ntx, nty)
+    return TriangleSetup(X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, start,
+                         tile_tris, ntx, nty)
 
 
 def resolve_visibility(setup, depth, state):
@@ -112,8 +114,8 @@ def resolve_visibility(setup, depth, state):
     """
     vis = np.full(depth.shape, -1, np.int32)
     s = setup
-    _k.resolve_visibility(s.X, s.Y, s.Z, s.area, s.bias, s.bbox, s.start, s.tris, s.ntx,
-                          depth, vis, state.depth_func, state.depth_mask)
+    _k.resolve_visibility(s.X, s.Y, s.Z, s.area, s.bias, s.bary, s.bbox, s.start, s.tris,
+                          s.ntx, depth, vis, state.depth_func, state.depth_mask)
     return vis
 
 

@@ -1,6 +1,7 @@
 """Interpolation kernel: varyings, depth and gl_FragCoord at every fragment of a run of quads.
 
-Window-space barycentrics come from the exact integer edge functions; perspective correction
+Window-space barycentrics come from floating-point planes set up from the unsnapped window
+coordinates (coverage alone uses the fixed-point edge functions); perspective correction
 follows eq. 14.9: b'_k = (b_k / w_k) / sum_j (b_j / w_j). Helper fragments (outside the
 triangle) get the same formulas extrapolated, which is what gives them useful derivatives.
 """
@@ -8,12 +9,12 @@ triangle) get the same formulas extrapolated, which is what gives them useful de
 import numpy as np
 from numba import njit, prange
 
-from .raster import HALF, ONE, _edge
+from .raster import barycentrics, window_depth
 
 
 @njit(cache=True, parallel=True)
-def interpolate_quads(qtri, qx, qy, q0, q1, X, Y, Z, IW, vid, area, prov, var, modes,
-                      out_var, out_coord):
+def interpolate_quads(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, out_var,
+                      out_coord):
     """Fill ``out_var`` (F, K) and ``out_coord`` (F, 4) for quads [q0, q1), F = 4 (q1 - q0).
 
     Fragment 4 i + k is pixel (qx + (k & 1), qy + (k >> 1)) of quad q0 + i. Column c of the
@@ -24,19 +25,12 @@ def interpolate_quads(qtri, qx, qy, q0, q1, X, Y, Z, IW, vid, area, prov, var, m
     for i in prange(q1 - q0):
         q = q0 + i
         t = qtri[q]
-        ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]
-        inv = 1.0 / np.float64(area[t])
         v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
         for k in range(4):
             f = 4 * i + k
             x = qx[q] + (k & 1)
             y = qy[q] + (k >> 1)
-            px = x * ONE + HALF
-            py = y * ONE + HALF
-            e0 = _edge(bx, by, cx, cy, px, py)
-            e1 = _edge(cx, cy, ax, ay, px, py)
-            e2 = _edge(ax, ay, bx, by, px, py)
-            l0, l1, l2 = e0 * inv, e1 * inv, e2 * inv
+            l0, l1, l2 = barycentrics(bary, t, x, y)
             p0 = l0 * IW[t, 0]
             p1 = l1 * IW[t, 1]
             p2 = l2 * IW[t, 2]
@@ -47,7 +41,7 @@ def interpolate_quads(qtri, qx, qy, q0, q1, X, Y, Z, IW, vid, area, prov, var, m
             out_coord[f, 0] = x + 0.5
             out_coord[f, 1] = y + 0.5
             # The same expression as raster.resolve_visibility, so both paths agree bit for bit.
-            out_coord[f, 2] = np.float32((e0 * Z[t, 0] + e1 * Z[t, 1] + e2 * Z[t, 2]) * inv)
+            out_coord[f, 2] = window_depth(Z, t, l1, l2)
             out_coord[f, 3] = s
             for c in range(K):
                 m = modes[c]

@@ -45,7 +45,8 @@ def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0
     ids in that order, Z (T, 3) float64 window depth, IW (T, 3) float64 1/w_clip,
     area (T,) int64 twice the fixed-point area (> 0; 0 marks a dropped triangle),
     bias (T, 3) int64 fill-rule bias per edge, front (T,) bool, bbox (T, 4) int32 inclusive
-    pixel box (x0, y0, x1, y1) clamped to the scissor [sx0, sx1) x [sy0, sy1).
+    pixel box (x0, y0, x1, y1) clamped to the scissor [sx0, sx1) x [sy0, sy1), and
+    bary (T, 6) float64 barycentric planes (see ``barycentrics``).
     """
     T = tris.shape[0]
     X = np.zeros((T, 3), np.int64)
@@ -57,11 +58,14 @@ def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0
     bias = np.zeros((T, 3), np.int64)
     front = np.zeros(T, np.bool_)
     bbox = np.zeros((T, 4), np.int32)
+    bary = np.zeros((T, 6), np.float64)
     for t in prange(T):
         bbox[t, 0] = 1
         bbox[t, 2] = 0
         xs = np.empty(3, np.int64)
         ys = np.empty(3, np.int64)
+        xf = np.empty(3, np.float64)
+        yf = np.empty(3, np.float64)
         for k in range(3):
             v = tris[t, k]
             iw = 1.0 / np.float64(pos[v, 3])
@@ -71,6 +75,8 @@ def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0
             zw = (np.float64(pos[v, 2]) * iw * (zf - zn) + (zf + zn)) * 0.5
             xs[k] = np.int64(np.floor(xw * ONE + 0.5))
             ys[k] = np.int64(np.floor(yw * ONE + 0.5))
+            xf[k] = xw
+            yf[k] = yw
             Z[t, k] = zw
             IW[t, k] = iw
             vid[t, k] = v
@@ -88,6 +94,8 @@ def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0
             a2 = -a2
             xs[1], xs[2] = xs[2], xs[1]
             ys[1], ys[2] = ys[2], ys[1]
+            xf[1], xf[2] = xf[2], xf[1]
+            yf[1], yf[2] = yf[2], yf[1]
             Z[t, 1], Z[t, 2] = Z[t, 2], Z[t, 1]
             IW[t, 1], IW[t, 2] = IW[t, 2], IW[t, 1]
             vid[t, 1], vid[t, 2] = vid[t, 2], vid[t, 1]
@@ -97,6 +105,19 @@ def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0
             a, b = (k + 1) % 3, (k + 2) % 3
             bias[t, k] = 0 if _owns_edge(xs[a], ys[a], xs[b], ys[b]) else 1
         area[t] = a2
+        # Barycentric planes from the unsnapped window coordinates, as llvmpipe sets up its
+        # attribute planes: coverage is decided in fixed point, values are interpolated in
+        # floating point. l1 = bary[2] (x - x0) + bary[3] (y - y0), likewise l2, l0 = 1 - l1 - l2.
+        af = (xf[1] - xf[0]) * (yf[2] - yf[0]) - (xf[2] - xf[0]) * (yf[1] - yf[0])
+        if af <= 0.0:
+            area[t] = 0
+            continue
+        bary[t, 0] = xf[0]
+        bary[t, 1] = yf[0]
+        bary[t, 2] = (yf[2] - yf[0]) / af
+        bary[t, 3] = (xf[0] - xf[2]) / af
+        bary[t, 4] = (yf[0] - yf[1]) / af
+        bary[t, 5] = (xf[1] - xf[0]) / af
         # Pixel centres px + 1/2 that can lie inside: ceil((min - HALF) / ONE) ...
         x0 = -((HALF - min(xs[0], xs[1], xs[2])) // ONE)
         x1 = (max(xs[0], xs[1], xs[2]) - HALF) // ONE
@@ -106,7 +127,23 @@ def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0
         bbox[t, 1] = max(y0, sy0)
         bbox[t, 2] = min(x1, sx1 - 1)
         bbox[t, 3] = min(y1, sy1 - 1)
-    return X, Y, Z, IW, vid, area, bias, front, bbox
+    return X, Y, Z, IW, vid, area, bias, front, bbox, bary
+
+
+@njit(cache=True, inline="always")
+def barycentrics(bary, t, x, y):
+    """Window-space barycentrics (l0, l1, l2) of triangle t at pixel centre (x + 1/2, y + 1/2)."""
+    dx = x + 0.5 - bary[t, 0]
+    dy = y + 0.5 - bary[t, 1]
+    l1 = bary[t, 2] * dx + bary[t, 3] * dy
+    l2 = bary[t, 4] * dx + bary[t, 5] * dy
+    return 1.0 - l1 - l2, l1, l2
+
+
+@njit(cache=True, inline="always")
+def window_depth(Z, t, l1, l2):
+    """Depth is linear in window space: z = z0 + l1 (z1 - z0) + l2 (z2 - z0), as float32."""
+    return np.float32(Z[t, 0] + l1 * (Z[t, 1] - Z[t, 0]) + l2 * (Z[t, 2] - Z[t, 0]))
 
 
 @njit(cache=True)
@@ -160,8 +197,8 @@ def depth_passes(func, z, stored):
 
 
 @njit(cache=True, parallel=True)
-def resolve_visibility(X, Y, Z, area, bias, bbox, start, tris, ntx, depth, vis, depth_func,
-                       depth_mask):
+def resolve_visibility(X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth, vis,
+                       depth_func, depth_mask):
     """Opaque draws: the winning triangle of every pixel, in primitive order.
 
     For each covered pixel centre, in primitive order, the depth test (func < 0: disabled,
@@ -192,13 +229,12 @@ def resolve_visibility(X, Y, Z, area, bias, bbox, start, tris, ntx, depth, vis, 
             dx1, dy1 = -(ay - cy) * ONE, (ax - cx) * ONE
             dx2, dy2 = -(by - ay) * ONE, (bx - ax) * ONE
             b0, b1, b2 = bias[t, 0], bias[t, 1], bias[t, 2]
-            inv = 1.0 / np.float64(area[t])
-            z0, z1, z2 = Z[t, 0], Z[t, 1], Z[t, 2]
             for y in range(y0, y1 + 1):
                 e0, e1, e2 = r0, r1, r2
                 for x in range(x0, x1 + 1):
                     if e0 - b0 >= 0 and e1 - b1 >= 0 and e2 - b2 >= 0:
-                        z = np.float32((e0 * z0 + e1 * z1 + e2 * z2) * inv)
+                        l0, l1, l2 = barycentrics(bary, t, x, y)
+                        z = window_depth(Z, t, l1, l2)
                         if depth_func < 0 or depth_passes(depth_func, z, depth[y, x]):
                             vis[y, x] = t
                             if depth_mask and depth_func >= 0:

@@ -48,7 +48,7 @@ def _run(sampler, st, mode, grads, lods, bias):
     st_ = sampler.state
     out = np.empty((len(st), 4), np.float32)
     _k.sample_2d(data, offs, ws, hs, np.array([sampler.base_level, sampler.q], np.int64),
-                 st_.codes(), st_.params(), np.array(st_.border_color), st, mode, grads, lods,
+                 st_.codes(), st_.params(), sampler.border(), st, mode, grads, lods,
                  bias, out)
     return out
 

@@ -244,6 +244,15 @@ class Texture:
         p = self.base_level + mip_level_count(w, h) - 1
         return min(p, self.max_level)
 
+    def border(self):
+        """The border colour as sampled: channels the texture lacks read as GL's formats
+        define them (G, B = 0, A = 1), like its texels (§8.14.2)."""
+        c = np.array(self.state.border_color, np.float64)
+        c[self.channels:3] = 0.0
+        if self.channels < 4:
+            c[3] = 1.0
+        return c
+
     def size(self, lod=0):
         """textureSize: (w, h) of level base_level + lod."""
         return mip_level_size(self.width, self.height, self.base_level + lod)
