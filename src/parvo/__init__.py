@@ -40,6 +40,7 @@ _LAZY = {
     "texelFetch": "textures",
     "textureSize": "textures",
     "textureQueryLod": "textures",
+    "textureEWA": "textures",
 }
 
 __all__ = ["ParvoError", "ShapeError", "StateError", "ShaderError", "Framebuffer", "Program",

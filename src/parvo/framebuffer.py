@@ -83,6 +83,23 @@ class Framebuffer:
             return img.copy()
         raise ShapeError(f"dtype must be 'uint8' or 'float32', got {dtype!r}")
 
+    def resolve(self, factor):
+        """A framebuffer ``factor`` times smaller, each pixel the mean of a factor x factor block.
+
+        Rendering ``factor`` times larger and resolving integrates each pixel's colour over
+        its square (a box filter): the supersampled ground truth for filtering comparisons.
+        """
+        if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+            raise ShapeError(f"factor must be a positive integer, got {factor!r}")
+        if self.width % factor or self.height % factor:
+            raise ShapeError(f"factor {factor} must divide the framebuffer size "
+                             f"{self.width}x{self.height}")
+        out = Framebuffer(self.width // factor, self.height // factor)
+        h, w = out.height, out.width
+        out.color[...] = self.color.reshape(h, factor, w, factor, 4).mean(axis=(1, 3))
+        out.depth[...] = self.depth.reshape(h, factor, w, factor).mean(axis=(1, 3))
+        return out
+
     def depth_array(self):
         """The depth buffer, (H, W) float32, top row first."""
         return self.depth[::-1].copy()

@@ -249,3 +249,136 @@ def texel_fetch(data, off, w, h, ij, out):
         else:
             for c in range(4):
                 out[f, c] = 0.0
+
+
+@njit(cache=True)
+def _ewa_level(data, off, w, h, ws, wt, border, s, t, ds0, dt0, ds1, dt1, weight, out):
+    """Add weight x the EWA average of one level over the ellipse spanned by the two axes.
+
+    Heckbert's elliptical weighted average, as pbrt's MIPMap::EWA: the ellipse
+    A u^2 + B u v + C v^2 < 1 in texel space (axes grown by one texel so it never falls
+    between texels), Gaussian weights exp(-2 r^2) - exp(-2).
+    """
+    u = s * w - 0.5
+    v = t * h - 0.5
+    a0, b0, a1, b1 = ds0 * w, dt0 * h, ds1 * w, dt1 * h
+    A = b0 * b0 + b1 * b1 + 1.0
+    B = -2.0 * (a0 * b0 + a1 * b1)
+    C = a0 * a0 + a1 * a1 + 1.0
+    inv_f = 1.0 / (A * C - B * B * 0.25)
+    A *= inv_f
+    B *= inv_f
+    C *= inv_f
+    # Bounding box of the ellipse.
+    det = -B * B + 4.0 * A * C
+    inv_det = 1.0 / det
+    us = math.sqrt(det * C)
+    vs = math.sqrt(A * det)
+    i0 = np.int64(math.ceil(u - 2.0 * inv_det * us))
+    i1 = np.int64(math.floor(u + 2.0 * inv_det * us))
+    j0 = np.int64(math.ceil(v - 2.0 * inv_det * vs))
+    j1 = np.int64(math.floor(v + 2.0 * inv_det * vs))
+    acc = np.zeros(4)
+    total = 0.0
+    floor_w = math.exp(-2.0)
+    for j in range(j0, j1 + 1):
+        dv = j - v
+        jj = wrap(j, h, wt)
+        for i in range(i0, i1 + 1):
+            du = i - u
+            r2 = A * du * du + B * du * dv + C * dv * dv
+            if r2 < 1.0:
+                g = math.exp(-2.0 * r2) - floor_w
+                ii = wrap(i, w, ws)
+                if ii < 0 or jj < 0:
+                    for c in range(4):
+                        acc[c] += g * border[c]
+                else:
+                    k = off + jj * w + ii
+                    for c in range(4):
+                        acc[c] += g * data[k, c]
+                total += g
+    if total > 0.0:
+        for c in range(4):
+            out[c] += weight * acc[c] / total
+    else:
+        sample_level(data, off, w, h, s, t, True, ws, wt, border, weight, out)
+
+
+@njit(cache=True, parallel=True)
+def sample_ewa(data, offs, ws_, hs_, levels, codes, border, st, max_ecc, out):
+    """EWA filtering of every fragment (st in 2x2 quads; one footprint per quad).
+
+    The footprint's axes are the quad's derivatives; the minor axis is lengthened so the
+    ellipse is at most ``max_ecc`` times longer than wide (pbrt's eccentricity clamp); the level
+    is lambda = log2(minor axis in base-level texels), blended linearly between two levels.
+    """
+    F = st.shape[0]
+    base, q = levels[0], levels[1]
+    wb, hb = ws_[base], hs_[base]
+    ws, wt = codes[2], codes[3]
+    for g in prange((F + 3) // 4):
+        f0 = 4 * g
+        acc = np.zeros(4)
+        if f0 + 3 < F:
+            ds0, dt0 = st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1]
+            ds1, dt1 = st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1]
+        else:
+            ds0, dt0, ds1, dt1 = 0.0, 0.0, 0.0, 0.0
+        # Order the axes: (ds0, dt0) major; measured in base-level texels.
+        l0 = math.sqrt((ds0 * wb) ** 2 + (dt0 * hb) ** 2)
+        l1 = math.sqrt((ds1 * wb) ** 2 + (dt1 * hb) ** 2)
+        if l1 > l0:
+            ds0, dt0, ds1, dt1, l0, l1 = ds1, dt1, ds0, dt0, l1, l0
+        # Clamp the eccentricity by lengthening the minor axis.
+        if l1 * max_ecc < l0:
+            if l1 > 0.0:
+                k = l0 / (l1 * max_ecc)
+                ds1 *= k
+                dt1 *= k
+            else:
+                # A degenerate footprint: take a minor axis perpendicular to the major one.
+                ds1, dt1 = -dt0 * hb / wb / max_ecc, ds0 * wb / hb / max_ecc
+            l1 = l0 / max_ecc
+        lam = math.log2(l1) if l1 > 0.0 else 0.0
+        if not math.isfinite(lam):
+            lam = 0.0
+        lam = min(max(lam, 0.0), float(q - base))
+        d1 = base + np.int64(math.floor(lam))
+        frac = lam - math.floor(lam)
+        d2 = min(d1 + 1, q)
+        for f in range(f0, min(f0 + 4, F)):
+            s, t = st[f, 0], st[f, 1]
+            if not (math.isfinite(s) and math.isfinite(t)):
+                for c in range(4):
+                    out[f, c] = 0.0
+                continue
+            s, t = _finite_coord(s), _finite_coord(t)
+            acc[:] = 0.0
+            _ewa_level(data, offs[d1], ws_[d1], hs_[d1], ws, wt, border, s, t, ds0, dt0, ds1,
+                       dt1, 1.0 - frac, acc)
+            if frac > 0.0:
+                _ewa_level(data, offs[d2], ws_[d2], hs_[d2], ws, wt, border, s, t, ds0, dt0,
+                           ds1, dt1, frac, acc)
+            for c in range(4):
+                out[f, c] = acc[c]
+
+
+@njit(cache=True, parallel=True)
+def footprint_stats(st, wb, hb, out):
+    """Per quad: (lambda_base isotropic, rho_max / rho_min) for the debug views."""
+    F = st.shape[0]
+    for g in prange((F + 3) // 4):
+        f0 = 4 * g
+        lam, ratio = 0.0, 1.0
+        if f0 + 3 < F:
+            dsdx, dtdx = st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1]
+            dsdy, dtdy = st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1]
+            rx = math.sqrt((dsdx * wb) ** 2 + (dtdx * hb) ** 2)
+            ry = math.sqrt((dsdy * wb) ** 2 + (dtdy * hb) ** 2)
+            rmax, rmin = max(rx, ry), min(rx, ry)
+            lam = math.log2(rmax) if rmax > 0 else -math.inf
+            ratio = rmax / rmin if rmin > 0 else math.inf
+        for f in range(f0, min(f0 + 4, F)):
+            out[f, 0] = lam
+            out[f, 1] = ratio
