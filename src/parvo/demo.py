@@ -1,4 +1,4 @@
-"""The demo scene: a Blinn-Phong sphere above a checkered floor that runs to the horizon.
+"""The demo scene: a Blinn-Phong sphere above a textured floor that runs to the horizon.
 
 Everything here uses only the public API, with shaders written as NumPy functions, so it is
 also an example of how to write them.
@@ -8,12 +8,13 @@ import numpy as np
 
 from . import transforms as T
 from .framebuffer import Framebuffer
-from .interpolation import fwidth
 from .pipeline import draw
 from .program import Program
 from .scene import plane, uv_sphere
+from .textures import Texture, texture
 
-__all__ = ["render_demo", "lit_vertex", "blinn_phong_fragment", "checker_fragment"]
+__all__ = ["render_demo", "lit_vertex", "blinn_phong_fragment", "textured_fragment",
+           "checker_texture"]
 
 
 def lit_vertex(v, u):
@@ -50,18 +51,18 @@ def blinn_phong_fragment(f, u):
     return _blinn_phong(u.color[None, :], f, u)
 
 
-def checker_fragment(f, u):
-    """A procedural checkerboard, box-filtered over each pixel with fwidth, then lit."""
-    st = f.uv * u.checks
-    w = np.maximum(fwidth(st), 1e-6)
-    # Integral of the square wave over the pixel's footprint (pbrt's closed form).
-    def integral(x):
-        return np.floor(x / 2) + 2 * np.maximum(x / 2 - np.floor(x / 2) - 0.5, 0.0)
-    s0, s1 = st - w / 2, st + w / 2
-    fx = (integral(s1) - integral(s0)) / w  # fraction of "odd" cells along each axis
-    odd = fx[:, 0] + fx[:, 1] - 2 * fx[:, 0] * fx[:, 1]
-    base = u.dark[None, :] + (u.light[None, :] - u.dark[None, :]) * odd[:, None]
-    return _blinn_phong(base, f, u)
+def textured_fragment(f, u):
+    """The floor: a mip-mapped texture, sampled with anisotropic filtering, then lit."""
+    return _blinn_phong(texture(u.tex, f.uv)[:, :3], f, u)
+
+
+def checker_texture(size=1024, checks=8):
+    """A checkerboard image (size x size RGB uint8) with ``checks`` squares per side."""
+    cell = size // checks
+    yy, xx = np.mgrid[0:size, 0:size]
+    odd = (xx // cell + yy // cell) % 2
+    dark, light = np.array([46, 46, 51]), np.array([230, 230, 219])
+    return np.where(odd[..., None] == 1, light, dark).astype(np.uint8)
 
 
 def render_demo(width=640, height=480):
@@ -75,10 +76,12 @@ def render_demo(width=640, height=480):
     floor = plane(size=200.0)
     model = T.identity()
     mv = view @ model
-    draw(fb, Program(lit_vertex, checker_fragment), floor.attributes, floor.indices,
-         dict(common, model_view=mv, normal_matrix=T.normal_matrix(mv), checks=100.0,
-              dark=np.array([0.18, 0.18, 0.2], np.float32),
-              light=np.array([0.9, 0.9, 0.86], np.float32), shininess=16.0, specular=0.1),
+    floor_tex = Texture(checker_texture(), mipmaps=True, min_filter="linear_mipmap_linear",
+                        max_anisotropy=16)
+    floor.uvs *= 12.5  # the 8 x 8 texture repeated: 100 squares across the 200-unit floor
+    draw(fb, Program(lit_vertex, textured_fragment), floor.attributes, floor.indices,
+         dict(common, model_view=mv, normal_matrix=T.normal_matrix(mv), tex=floor_tex,
+              shininess=16.0, specular=0.1),
          depth_test="less", cull_face="back")
 
     sphere = uv_sphere(64, 32)
