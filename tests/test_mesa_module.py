@@ -135,6 +135,30 @@ def test_blending_over_and_constant_colour(gl):
         assert np.abs(r["color"].astype(int) - [64, 128, 191, 255]).max() <= 1
 
 
+@pytest.mark.parametrize("func, passes", [
+    ("never", False), ("less", True), ("equal", False), ("lequal", True), ("greater", False),
+    ("notequal", True), ("gequal", False), ("always", True)])
+def test_depth_functions(gl, func, passes):
+    # Stored depth 0.5 (z = 0, written by an "always" draw); then a draw at depth 0.25.
+    res = gl.render("llvmpipe", 2, 2, fragment_glsl=CONST_FS, draws=[
+        dict(positions=quad(0.0), uniforms={"c": (0, 1, 0, 1)}, depth_test="always"),
+        dict(positions=quad(-0.5), uniforms={"c": (1, 0, 0, 1)}, depth_test=func),
+    ])
+    assert (res["color"] == ([255, 0, 0, 255] if passes else [0, 255, 0, 255])).all()
+    np.testing.assert_allclose(res["depth"], 0.25 if passes else 0.5, atol=1e-6)
+
+
+@pytest.mark.parametrize("equation, expect", [
+    ("func_add", (0.75, 1.0, 1.0, 1.0)), ("func_subtract", (0.0, 0.25, 0.5, 0.0)),
+    ("func_reverse_subtract", (0.25, 0.0, 0.0, 0.0)), ("min", (0.25, 0.5, 0.5, 0.5)),
+    ("max", (0.5, 0.75, 1.0, 0.5))])
+def test_blend_equations(gl, equation, expect):
+    res = gl.render("softpipe", 2, 2, QUAD, fragment_glsl=CONST_FS,
+                    uniforms={"c": (0.25, 0.75, 1.0, 0.5)}, clear_color=(0.5, 0.5, 0.5, 0.5),
+                    blend=dict(src="one", dst="one", equation=equation))
+    assert np.abs(res["color"].astype(int) - np.round(np.array(expect) * 255)).max() <= 1
+
+
 def test_cull_and_colour_mask(gl):
     cw = QUAD[[0, 2, 1]]  # clockwise: the bottom-right triangle, back-facing
     res = gl.render("softpipe", 4, 4, np.concatenate([QUAD[3:], cw]), fragment_glsl=CONST_FS,

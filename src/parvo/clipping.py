@@ -7,9 +7,11 @@ space, so their smooth varyings are exactly the perspective-correct values on th
 ``noperspective`` varyings use the matching window-space parameter and ``flat`` ones keep the
 provoking vertex's value.
 
-Against x and y parvo clips only with a wide guard band, as GPUs and llvmpipe do: fragments
-outside the viewport are never produced anyway (the rasterizer scissors to it), and the band
-only keeps window coordinates inside the fixed-point range. Clipping against the near and far
+Against x and y parvo clips only with a wide guard band, as GPUs do: fragments outside the
+viewport are never produced anyway (the rasterizer scissors to it), and the band only keeps
+window coordinates inside the fixed-point range. (Mesa 22's llvmpipe has no guard band: it
+clips to the viewport and snaps the new vertices, which can move such edges by up to 1/512
+pixel; triangles inside the viewport rasterize identically.) Clipping against the near and far
 planes (and w > 0) is exact, so triangles through the eye plane come out right.
 
 Each new point is computed from the inside end of the edge towards the outside end, whichever
@@ -165,7 +167,8 @@ def _clip_polygon(poly_p, poly_v, plane, g, nop_cols):
             if nop_cols.any():
                 # Window-space parameter of the same point, for noperspective varyings.
                 wa, wb = poly_p[a][3], poly_p[b][3]
-                s = t * wb / ((1 - t) * wa + t * wb)
+                den = (1 - t) * wa + t * wb  # the new vertex's w: 0 only on the w = 0 plane
+                s = t * wb / den if den != 0 else t
                 v[nop_cols] = poly_v[a][nop_cols] + s * (poly_v[b][nop_cols] - poly_v[a][nop_cols])
             out_p.append(p)
             out_v.append(v)

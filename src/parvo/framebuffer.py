@@ -78,7 +78,8 @@ class Framebuffer:
         """
         img = self.color[::-1]
         if dtype in ("uint8", np.uint8):
-            return np.floor(img * 255.0 + 0.5).astype(np.uint8)
+            # In float64: 0.7f * 255 = 178.4999... must round to 178, as GL's conversion does.
+            return np.floor(img.astype(np.float64) * 255.0 + 0.5).astype(np.uint8)
         if dtype in ("float32", np.float32):
             return img.copy()
         raise ShapeError(f"dtype must be 'uint8' or 'float32', got {dtype!r}")

@@ -115,7 +115,12 @@ def draw(framebuffer, program, attributes, indices=None, uniforms=None, *, depth
         saved_depth = framebuffer.depth.copy()
         vis = resolve_visibility(setup, framebuffer.depth, state)
         quads = visible_quads(vis, setup)
-        shaded = _shade(ctx, quads, keep_z=False)
+        try:
+            shaded = _shade(ctx, quads, keep_z=False)
+        except BaseException:
+            # The shader failed: leave the framebuffer as it was (depth is already resolved).
+            framebuffer.depth[...] = saved_depth
+            raise
         if not shaded[2].any():
             rgba = shaded[0]
             for q0 in range(0, len(quads), CHUNK_QUADS):

@@ -95,9 +95,9 @@ def setup_triangles(position, triangles, state, fb_size):
     sx0, sy0 = max(vx, 0), max(vy, 0)
     sx1, sy1 = min(vx + vw, width), min(vy + vh, height)
     tris = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1, 3)
+    per_vertex = _k.window_coords(position, float(vx), float(vy), float(vw), float(vh), zn, zf)
     X, Y, Z, IW, vid, area, bias, front, bbox, bary = _k.setup_triangles(
-        position, tris, float(vx), float(vy), float(vw), float(vh), zn, zf,
-        state.front_ccw, state.cull, sx0, sy0, sx1, sy1,
+        *per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1,
     )
     ntx, nty = -(-width // TILE), -(-height // TILE)
     start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)

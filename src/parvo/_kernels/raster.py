@@ -38,11 +38,41 @@ def _owns_edge(xa, ya, xb, yb):
 
 
 @njit(cache=True, parallel=True)
-def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0, sx1, sy1):
-    """Perspective divide, viewport, fixed-point snap, facing, culling and bounding boxes.
+def window_coords(pos, vx, vy, vw, vh, zn, zf):
+    """Perspective divide and viewport transform (§13.8) of every vertex, once.
 
-    Returns X, Y (T, 3) int64 fixed-point window coordinates (ccw order), vid (T, 3) vertex
-    ids in that order, Z (T, 3) float64 window depth, IW (T, 3) float64 1/w_clip,
+    Returns xw, yw, zw, iw (V,) float64 (iw = 1 / w_clip) and X, Y (V,) int64 snapped to
+    fixed point (round to nearest).
+    """
+    V = pos.shape[0]
+    xw = np.empty(V)
+    yw = np.empty(V)
+    zw = np.empty(V)
+    iw = np.empty(V)
+    X = np.empty(V, np.int64)
+    Y = np.empty(V, np.int64)
+    for v in prange(V):
+        w = 1.0 / np.float64(pos[v, 3])
+        x = (np.float64(pos[v, 0]) * w + 1.0) * (vw * 0.5) + vx
+        y = (np.float64(pos[v, 1]) * w + 1.0) * (vh * 0.5) + vy
+        xw[v] = x
+        yw[v] = y
+        zw[v] = (np.float64(pos[v, 2]) * w * (zf - zn) + (zf + zn)) * 0.5
+        iw[v] = w
+        # Vertices behind the guard band never reach here (clipping), so this fits easily.
+        X[v] = np.int64(np.floor(x * ONE + 0.5))
+        Y[v] = np.int64(np.floor(y * ONE + 0.5))
+    return xw, yw, zw, iw, X, Y
+
+
+@njit(cache=True, parallel=True)
+def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1):
+    """Triangle setup: facing, culling, bounding boxes, barycentric planes.
+
+    Takes the per-vertex results of :func:`window_coords`.
+
+    Returns X, Y (T, 3) int64 fixed-point window coordinates (ccw order), Z (T, 3) float64
+    window depth, IW (T, 3) float64 1/w_clip, vid (T, 3) vertex ids in that order,
     area (T,) int64 twice the fixed-point area (> 0; 0 marks a dropped triangle),
     bias (T, 3) int64 fill-rule bias per edge, front (T,) bool, bbox (T, 4) int32 inclusive
     pixel box (x0, y0, x1, y1) clamped to the scissor [sx0, sx1) x [sy0, sy1), and
@@ -62,25 +92,8 @@ def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0
     for t in prange(T):
         bbox[t, 0] = 1
         bbox[t, 2] = 0
-        xs = np.empty(3, np.int64)
-        ys = np.empty(3, np.int64)
-        xf = np.empty(3, np.float64)
-        yf = np.empty(3, np.float64)
-        for k in range(3):
-            v = tris[t, k]
-            iw = 1.0 / np.float64(pos[v, 3])
-            # Viewport transform (§13.8).
-            xw = (np.float64(pos[v, 0]) * iw + 1.0) * (vw * 0.5) + vx
-            yw = (np.float64(pos[v, 1]) * iw + 1.0) * (vh * 0.5) + vy
-            zw = (np.float64(pos[v, 2]) * iw * (zf - zn) + (zf + zn)) * 0.5
-            xs[k] = np.int64(np.floor(xw * ONE + 0.5))
-            ys[k] = np.int64(np.floor(yw * ONE + 0.5))
-            xf[k] = xw
-            yf[k] = yw
-            Z[t, k] = zw
-            IW[t, k] = iw
-            vid[t, k] = v
-        a2 = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (xs[2] - xs[0]) * (ys[1] - ys[0])
+        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+        a2 = (XV[b] - XV[a]) * (YV[c] - YV[a]) - (XV[c] - XV[a]) * (YV[b] - YV[a])
         if a2 == 0:
             continue
         ccw = a2 > 0
@@ -92,41 +105,48 @@ def setup_triangles(pos, tris, vx, vy, vw, vh, zn, zf, front_ccw, cull, sx0, sy0
         if not ccw:
             # Store every triangle ccw: swap vertices 1 and 2.
             a2 = -a2
-            xs[1], xs[2] = xs[2], xs[1]
-            ys[1], ys[2] = ys[2], ys[1]
-            xf[1], xf[2] = xf[2], xf[1]
-            yf[1], yf[2] = yf[2], yf[1]
-            Z[t, 1], Z[t, 2] = Z[t, 2], Z[t, 1]
-            IW[t, 1], IW[t, 2] = IW[t, 2], IW[t, 1]
-            vid[t, 1], vid[t, 2] = vid[t, 2], vid[t, 1]
+            b, c = c, b
+        vid[t, 0], vid[t, 1], vid[t, 2] = a, b, c
         for k in range(3):
-            X[t, k] = xs[k]
-            Y[t, k] = ys[k]
-            a, b = (k + 1) % 3, (k + 2) % 3
-            bias[t, k] = 0 if _owns_edge(xs[a], ys[a], xs[b], ys[b]) else 1
+            v = vid[t, k]
+            X[t, k] = XV[v]
+            Y[t, k] = YV[v]
+            Z[t, k] = zw[v]
+            IW[t, k] = iw[v]
+        for k in range(3):
+            p, q = vid[t, (k + 1) % 3], vid[t, (k + 2) % 3]
+            bias[t, k] = 0 if _owns_edge(XV[p], YV[p], XV[q], YV[q]) else 1
         area[t] = a2
         # Barycentric planes from the unsnapped window coordinates, as llvmpipe sets up its
         # attribute planes: coverage is decided in fixed point, values are interpolated in
         # floating point. l1 = bary[2] (x - x0) + bary[3] (y - y0), likewise l2, l0 = 1 - l1 - l2.
-        af = (xf[1] - xf[0]) * (yf[2] - yf[0]) - (xf[2] - xf[0]) * (yf[1] - yf[0])
+        x0, y0 = xw[a], yw[a]
+        x1, y1 = xw[b], yw[b]
+        x2, y2 = xw[c], yw[c]
+        af = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
         if af <= 0.0:
-            area[t] = 0
-            continue
-        bary[t, 0] = xf[0]
-        bary[t, 1] = yf[0]
-        bary[t, 2] = (yf[2] - yf[0]) / af
-        bary[t, 3] = (xf[0] - xf[2]) / af
-        bary[t, 4] = (yf[0] - yf[1]) / af
-        bary[t, 5] = (xf[1] - xf[0]) / af
+            # Snapping gave the triangle an area its float coordinates lack (a degenerate
+            # filler at a T-junction, say): coverage is fixed point's, so keep it, with planes
+            # over the snapped coordinates (area a2 > 0).
+            x0, y0 = XV[a] / ONE, YV[a] / ONE
+            x1, y1 = XV[b] / ONE, YV[b] / ONE
+            x2, y2 = XV[c] / ONE, YV[c] / ONE
+            af = a2 / (ONE * ONE)
+        bary[t, 0] = x0
+        bary[t, 1] = y0
+        bary[t, 2] = (y2 - y0) / af
+        bary[t, 3] = (x0 - x2) / af
+        bary[t, 4] = (y0 - y1) / af
+        bary[t, 5] = (x1 - x0) / af
         # Pixel centres px + 1/2 that can lie inside: ceil((min - HALF) / ONE) ...
-        x0 = -((HALF - min(xs[0], xs[1], xs[2])) // ONE)
-        x1 = (max(xs[0], xs[1], xs[2]) - HALF) // ONE
-        y0 = -((HALF - min(ys[0], ys[1], ys[2])) // ONE)
-        y1 = (max(ys[0], ys[1], ys[2]) - HALF) // ONE
-        bbox[t, 0] = max(x0, sx0)
-        bbox[t, 1] = max(y0, sy0)
-        bbox[t, 2] = min(x1, sx1 - 1)
-        bbox[t, 3] = min(y1, sy1 - 1)
+        mnx = min(XV[a], XV[b], XV[c])
+        mxx = max(XV[a], XV[b], XV[c])
+        mny = min(YV[a], YV[b], YV[c])
+        mxy = max(YV[a], YV[b], YV[c])
+        bbox[t, 0] = max(-((HALF - mnx) // ONE), sx0)
+        bbox[t, 1] = max(-((HALF - mny) // ONE), sy0)
+        bbox[t, 2] = min((mxx - HALF) // ONE, sx1 - 1)
+        bbox[t, 3] = min((mxy - HALF) // ONE, sy1 - 1)
     return X, Y, Z, IW, vid, area, bias, front, bbox, bary
 
 
