@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._kernels import clip as _k
 from .vertex import FLAT, NOPERSPECTIVE
 
 __all__ = ["ClipResult", "clip_triangles", "guard_band"]
@@ -80,23 +81,17 @@ def clip_triangles(position, varyings, modes, triangles, viewport):
     ClipResult
     """
     g = guard_band(viewport)
-    t_count = len(triangles)
-    # Drop triangles with a non-finite vertex: GL leaves them undefined; parvo counts them.
-    finite_v = np.isfinite(position).all(axis=1)
-    finite_t = finite_v[triangles].all(axis=1) if t_count else np.zeros(0, bool)
-    dist = _plane_distances(position.astype(np.float64), g)
-    inside_v = dist >= 0  # (N, 7)
-    ins = inside_v[triangles]  # (T, 3, 7)
-    all_in = ins.all(axis=(1, 2)) & finite_t
-    outside_one = (~ins).all(axis=1).any(axis=1) & finite_t
-    to_clip = np.flatnonzero(finite_t & ~all_in & ~outside_one)
-
-    keep = np.flatnonzero(all_in)
+    # Classify with outcodes; triangles with a non-finite vertex are dropped and counted
+    # (GL leaves them undefined).
+    cls = _k.classify_triangles(_k.outcodes(position, g, W_EPSILON), triangles)
+    counts = np.bincount(cls, minlength=4)
+    n_nonfinite, n_outside = int(counts[_k.NONFINITE]), int(counts[_k.OUTSIDE])
+    if counts[_k.INSIDE] == len(triangles):
+        return ClipResult(position, varyings, triangles, np.arange(len(triangles)), 0, 0, 0)
+    keep = np.flatnonzero(cls == _k.INSIDE)
+    to_clip = np.flatnonzero(cls == _k.CROSSING)
     if len(to_clip) == 0:
-        return ClipResult(
-            position, varyings, triangles[keep], keep,
-            int((~finite_t).sum()), 0, int(outside_one.sum()),
-        )
+        return ClipResult(position, varyings, triangles[keep], keep, n_nonfinite, 0, n_outside)
 
     new_pos, new_var, new_tris, new_src = [], [], [], []
     base = len(position)
@@ -127,20 +122,16 @@ def clip_triangles(position, varyings, modes, triangles, viewport):
 
     n_clipped = len(to_clip)
     if not new_pos:
-        return ClipResult(
-            position, varyings, triangles[keep], keep,
-            int((~finite_t).sum()), n_clipped, int(outside_one.sum()),
-        )
+        return ClipResult(position, varyings, triangles[keep], keep, n_nonfinite, n_clipped,
+                          n_outside)
     all_pos = np.concatenate([position, np.concatenate(new_pos).astype(np.float32)])
     all_var = np.concatenate([varyings, np.concatenate(new_var).astype(np.float32)])
     tris = np.concatenate([triangles[keep], np.array(new_tris, dtype=np.int64)])
     src = np.concatenate([keep, np.array(new_src, dtype=np.int64)])
     # Keep primitive order: GL draws the pieces of triangle t where t would be drawn.
     order = np.argsort(src, kind="stable")
-    return ClipResult(
-        all_pos, all_var, tris[order], src[order],
-        int((~finite_t).sum()), n_clipped, int(outside_one.sum()),
-    )
+    return ClipResult(all_pos, all_var, tris[order], src[order], n_nonfinite, n_clipped,
+                      n_outside)
 
 
 def _set_flat(v, provoking, flat_cols):
