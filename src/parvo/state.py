@@ -153,10 +153,16 @@ def make_state(
     front_ccw = _choose("front_face", front_face, FRONT_FACES) == 0
     b = _as_blend(blend)
     codes = None if b is None else b.codes()
-    bcolor = np.zeros(4, np.float32) if b is None else np.asarray(b.color, np.float64)
+    try:
+        bcolor = np.zeros(4, np.float32) if b is None else np.asarray(b.color, np.float64)
+    except (TypeError, ValueError):  # not numbers at all ("red", ragged lists)
+        bcolor = np.zeros(0)
     if bcolor.shape != (4,) or not np.all(np.isfinite(bcolor)):
         raise StateError(f"blend color must be 4 finite numbers, got {b.color!r}")
-    cm = tuple(color_mask) if not isinstance(color_mask, (bool, np.bool_)) else (color_mask,) * 4
+    try:
+        cm = tuple(color_mask) if not isinstance(color_mask, (bool, np.bool_)) else (color_mask,) * 4
+    except TypeError:  # not iterable
+        cm = ()
     if len(cm) != 4 or not all(isinstance(c, (bool, np.bool_)) for c in cm):
         raise StateError(f"color_mask must be 4 booleans (r, g, b, a), got {color_mask!r}")
     if not isinstance(depth_mask, (bool, np.bool_)):

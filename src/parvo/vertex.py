@@ -63,7 +63,13 @@ def check_attributes(attributes):
         )
     out, n = Inputs(), None
     for name, value in attributes.items():
-        a = np.asarray(value)
+        try:
+            a = np.asarray(value)
+        except ValueError:  # ragged nested lists
+            raise ShapeError(
+                f"attribute {name!r} must be a numeric array of shape (N,) or (N, k), got "
+                "ragged nested sequences"
+            ) from None
         if a.dtype.kind not in "fiub" or a.ndim not in (1, 2):
             raise ShapeError(
                 f"attribute {name!r} must be a numeric array of shape (N,) or (N, k), "

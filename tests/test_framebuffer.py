@@ -1,0 +1,220 @@
+"""Tests of parvo.Framebuffer: clearing, readback (uint8 rounding, float32, orientation), the
+depth buffer's orientation, PNG round trips and size checks."""
+
+import io
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import parvo
+from parvo.framebuffer import MAX_SIZE
+
+
+def bottom_half_quad(z=0.0):
+    """Two triangles over the lower half of NDC (window rows 0 .. H/2 - 1)."""
+    p = np.array([[-1, -1], [1, -1], [1, 0], [-1, -1], [1, 0], [-1, 0]], np.float32)
+    return np.concatenate([p, np.full((6, 1), z, np.float32), np.ones((6, 1), np.float32)], 1)
+
+
+def solid(color):
+    c = np.asarray(color, np.float32)
+    return parvo.Program(lambda v, u: {"gl_Position": v.p},
+                         lambda f, u: np.broadcast_to(c, (len(f), 4)).copy())
+
+
+# --- construction ---------------------------------------------------------------------------
+
+def test_new_framebuffer_shapes_and_defaults():
+    fb = parvo.Framebuffer(5, 3)
+    assert fb.size == (5, 3) and fb.width == 5 and fb.height == 3
+    assert fb.color.shape == (3, 5, 4) and fb.color.dtype == np.float32
+    assert fb.depth.shape == (3, 5) and fb.depth.dtype == np.float32
+    assert (fb.color == 0).all() and (fb.depth == 1).all()
+    assert repr(fb) == "Framebuffer(5, 3)"
+
+
+@pytest.mark.parametrize("width, height", [(1, 1), (MAX_SIZE, 1), (1, MAX_SIZE),
+                                           (np.int32(4), np.int64(2))])
+def test_accepted_sizes(width, height):
+    fb = parvo.Framebuffer(width, height)
+    assert fb.size == (int(width), int(height))
+    assert isinstance(fb.width, int) and isinstance(fb.height, int)
+
+
+@pytest.mark.parametrize("width, height, bad", [
+    (0, 4, "width"), (4, 0, "height"), (-3, 4, "width"), (4, -1, "height"),
+    (10**9, 4, "width"), (4, MAX_SIZE + 1, "height"),
+])
+def test_sizes_out_of_range(width, height, bad):
+    with pytest.raises(parvo.ShapeError) as info:
+        parvo.Framebuffer(width, height)
+    msg = str(info.value)
+    assert bad in msg and "between 1 and 16384" in msg
+    assert isinstance(info.value, ValueError) and isinstance(info.value, parvo.ParvoError)
+
+
+@pytest.mark.parametrize("width, height, bad", [
+    (1e9, 4, "width"), (2.5, 4, "width"), (4.0, 4, "width"), (4, "8", "height"),
+    (True, 4, "width"), (4, None, "height"), (np.float32(3), 3, "width"),
+])
+def test_sizes_not_integers(width, height, bad):
+    with pytest.raises(parvo.ShapeError, match=f"{bad} must be an integer"):
+        parvo.Framebuffer(width, height)
+
+
+# --- clear --------------------------------------------------------------------------------------
+
+def test_clear_sets_colour_and_depth_and_returns_self():
+    fb = parvo.Framebuffer(4, 3)
+    assert fb.clear((0.1, 0.2, 0.3, 0.4), 0.25) is fb
+    np.testing.assert_array_equal(fb.color, np.broadcast_to(np.float32([0.1, 0.2, 0.3, 0.4]),
+                                                            (3, 4, 4)))
+    assert (fb.depth == 0.25).all()
+
+
+def test_clear_defaults_rgb_clamping_and_none():
+    fb = parvo.Framebuffer(4, 3).clear((0.5, 0.5, 0.5, 0.5), 0.5)
+    fb.clear()
+    assert (fb.color == (0, 0, 0, 1)).all() and (fb.depth == 1).all()
+    fb.clear((0.25, 0.5, 0.75))  # alpha defaults to 1
+    assert (fb.color == (0.25, 0.5, 0.75, 1)).all()
+    fb.clear((-1, 2, 0.5, 7), depth=3)  # clamped to [0, 1], as glClearColor / glClearDepth
+    assert (fb.color == (0, 1, 0.5, 1)).all() and (fb.depth == 1).all()
+    fb.clear(depth=-2)
+    assert (fb.depth == 0).all()
+    fb.clear(None, 0.5)
+    assert (fb.color == (0, 0, 0, 1)).all() and (fb.depth == 0.5).all()
+    fb.clear((1, 1, 1, 1), None)
+    assert (fb.color == 1).all() and (fb.depth == 0.5).all()
+
+
+@pytest.mark.parametrize("color", [(1, 2), (1, 2, 3, 4, 5), (np.nan, 0, 0, 1), (np.inf, 0, 0)])
+def test_clear_rejects_bad_colours(color):
+    fb = parvo.Framebuffer(2, 2)
+    with pytest.raises(parvo.ShapeError, match="clear color must be 3 or 4 finite numbers"):
+        fb.clear(color)
+    assert (fb.color == 0).all()
+
+
+@pytest.mark.parametrize("depth", [np.nan, np.inf])
+def test_clear_rejects_bad_depth(depth):
+    with pytest.raises(parvo.ShapeError, match="clear depth must be a finite number"):
+        parvo.Framebuffer(2, 2).clear(depth=depth)
+
+
+# --- readback -----------------------------------------------------------------------------------
+
+def test_to_array_rounds_to_nearest_uint8():
+    fb = parvo.Framebuffer(256, 1)
+    levels = np.arange(256) / 255.0
+    fb.color[0, :, 0] = levels  # exact levels
+    fb.color[0, :, 1] = np.clip(levels + 0.49 / 255, 0, 1)  # just below half a step up
+    fb.color[0, :, 2] = np.clip(levels - 0.49 / 255, 0, 1)  # just below half a step down
+    fb.color[0, :, 3] = np.clip(levels + 0.51 / 255, 0, 1)  # just past half a step up
+    img = fb.to_array()
+    assert img.dtype == np.uint8 and img.shape == (1, 256, 4)
+    np.testing.assert_array_equal(img[0, :, 0], np.arange(256))
+    np.testing.assert_array_equal(img[0, :, 1], np.arange(256))
+    np.testing.assert_array_equal(img[0, :, 2], np.arange(256))
+    np.testing.assert_array_equal(img[0, :, 3], np.minimum(np.arange(256) + 1, 255))
+    assert parvo.Framebuffer(1, 1).clear((0.5, 0.2, 0.6, 1.0)).to_array()[0, 0].tolist() == \
+        [128, 51, 153, 255]
+
+
+def test_to_array_is_top_row_first():
+    fb = parvo.Framebuffer(3, 4).clear((0, 0, 0, 1))
+    fb.color[0] = (1, 0, 0, 1)  # window row 0: the bottom
+    fb.color[3, 2] = (0, 1, 0, 1)  # top-right
+    img = fb.to_array()
+    assert (img[3] == [255, 0, 0, 255]).all()  # bottom row last
+    assert (img[:3, :, 0] == 0).all()
+    assert img[0, 2].tolist() == [0, 255, 0, 255]
+    f = fb.to_array("float32")
+    assert f.dtype == np.float32 and f.shape == (4, 3, 4)
+    np.testing.assert_array_equal(f, fb.color[::-1])
+    f[...] = 0.5  # a copy: the framebuffer is unchanged
+    assert fb.color[0, 0, 0] == 1
+    np.testing.assert_array_equal(fb.to_array(np.float32), fb.color[::-1])
+    np.testing.assert_array_equal(fb.to_array(np.uint8), img)
+
+
+def test_drawn_image_orientation():
+    # A quad over the lower half of NDC lands in the bottom rows of the image.
+    fb = parvo.Framebuffer(8, 6).clear((0, 0, 0, 1))
+    parvo.draw(fb, solid((1, 1, 1, 1)), {"p": bottom_half_quad(-0.5)}, depth_test="less")
+    img = fb.to_array()
+    assert (img[3:] == 255).all() and (img[:3, :, :3] == 0).all()
+    d = fb.depth_array()
+    assert d.shape == (6, 8) and d.dtype == np.float32
+    assert (d[3:] == 0.25).all() and (d[:3] == 1).all()
+    np.testing.assert_array_equal(d, fb.depth[::-1])
+    d[...] = 0  # a copy
+    assert (fb.depth[0] == 0.25).all()
+
+
+def test_to_array_rejects_other_dtypes():
+    with pytest.raises(parvo.ShapeError, match="'uint8' or 'float32'"):
+        parvo.Framebuffer(2, 2).to_array("float64")
+
+
+def test_float32_readback_keeps_full_precision():
+    fb = parvo.Framebuffer(2, 1)
+    fb.color[0, 0] = (1 / 3, 1e-4, 0.999, 0.5)
+    np.testing.assert_array_equal(fb.to_array("float32")[0, 0], np.float32([1 / 3, 1e-4, 0.999,
+                                                                            0.5]))
+
+
+# --- PNG ------------------------------------------------------------------------------------------
+
+def test_save_png_round_trip(tmp_path):
+    rng = np.random.default_rng(0)
+    fb = parvo.Framebuffer(7, 5)
+    fb.color[...] = rng.integers(0, 256, (5, 7, 4)) / 255.0
+    path = fb.save(tmp_path / "out.png")
+    assert path == tmp_path / "out.png"
+    with Image.open(path) as im:
+        assert im.mode == "RGBA" and im.size == (7, 5)
+        back = np.array(im)
+    np.testing.assert_array_equal(back, fb.to_array())
+    # The colours were exact 8-bit levels, so nothing was lost; window rows are reversed.
+    np.testing.assert_array_equal(back[::-1], np.rint(fb.color * 255))
+
+
+def test_save_drawn_frame_keeps_orientation(tmp_path):
+    fb = parvo.Framebuffer(4, 4).clear((0, 0, 0, 1))
+    parvo.draw(fb, solid((1, 0, 0, 1)), {"p": bottom_half_quad()})
+    fb.save(str(tmp_path / "f.png"))
+    back = np.array(Image.open(tmp_path / "f.png"))
+    assert (back[2:, :, 0] == 255).all() and (back[:2, :, 0] == 0).all()
+
+
+def test_repr_png_is_a_png():
+    fb = parvo.Framebuffer(3, 2).clear((0.2, 0.4, 0.6, 0.8))
+    data = fb._repr_png_()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    np.testing.assert_array_equal(np.array(Image.open(io.BytesIO(data))), fb.to_array())
+
+
+# --- resolve (box-filter downsampling) ------------------------------------------------------------
+
+def test_resolve_averages_blocks_and_keeps_orientation():
+    fb = parvo.Framebuffer(4, 6)
+    fb.color[...] = np.arange(6 * 4 * 4, dtype=np.float32).reshape(6, 4, 4) / 96
+    fb.depth[...] = np.arange(24, dtype=np.float32).reshape(6, 4) / 24
+    small = fb.resolve(2)
+    assert small.size == (2, 3)
+    # Window row 0 of the result is the mean of window rows 0 and 1, columns 0 and 1.
+    np.testing.assert_allclose(small.color[0, 0], fb.color[0:2, 0:2].mean(axis=(0, 1)),
+                               rtol=1e-6)
+    np.testing.assert_allclose(small.color[2, 1], fb.color[4:6, 2:4].mean(axis=(0, 1)),
+                               rtol=1e-6)
+    np.testing.assert_allclose(small.depth[1, 0], fb.depth[2:4, 0:2].mean(), rtol=1e-6)
+    np.testing.assert_array_equal(fb.resolve(1).color, fb.color)
+
+
+@pytest.mark.parametrize("factor, match", [(0, "positive integer"), (2.0, "positive integer"),
+                                           (True, "positive integer"), (4, "must divide")])
+def test_resolve_rejects_bad_factors(factor, match):
+    with pytest.raises(parvo.ShapeError, match=match):
+        parvo.Framebuffer(4, 6).resolve(factor)
