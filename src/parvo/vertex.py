@@ -86,6 +86,14 @@ def check_attributes(attributes):
     return out, n
 
 
+def _shader_array(value, what):
+    try:
+        return np.asarray(value)
+    except ValueError:
+        raise ShaderError(f"the vertex shader's {what} is not a rectangular numeric array "
+                          "(ragged nested lists?)") from None
+
+
 def run_vertex_shader(program, attributes, n, uniforms):
     """Call the program's vertex shader and check and pack what it returns.
 
@@ -100,7 +108,7 @@ def run_vertex_shader(program, attributes, n, uniforms):
             f"got {type(result).__name__}"
             + (f" with keys {sorted(result)}" if isinstance(result, dict) else "")
         )
-    pos = np.asarray(result["gl_Position"])
+    pos = _shader_array(result["gl_Position"], "gl_Position")
     if pos.shape != (n, 4) or pos.dtype.kind not in "fiu":
         raise ShaderError(
             f"the vertex shader's gl_Position must be a numeric ({n}, 4) array (one clip "
@@ -110,7 +118,7 @@ def run_vertex_shader(program, attributes, n, uniforms):
     for name, value in result.items():
         if name == "gl_Position":
             continue
-        a = np.asarray(value)
+        a = _shader_array(value, f"varying {name!r}")
         if a.dtype.kind not in "fiub" or a.ndim not in (1, 2) or a.shape[0] != n:
             raise ShaderError(
                 f"the vertex shader's varying {name!r} must be a numeric array ({n},) or "
