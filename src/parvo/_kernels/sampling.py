@@ -130,7 +130,9 @@ def footprint_lod(dsdx, dtdx, dsdy, dtdy, w, h, max_aniso):
     """
     rx = math.sqrt((dsdx * w) ** 2 + (dtdx * h) ** 2)
     ry = math.sqrt((dsdy * w) ** 2 + (dtdy * h) ** 2)
-    if max_aniso <= 1.0:
+    if max_aniso <= 1.0 or not (math.isfinite(rx) and math.isfinite(ry)):
+        # Isotropic; also for non-finite derivatives, which have no axis to sample along
+        # (and whose N would be undefined).
         rho = max(rx, ry)
         lam = math.log2(rho) if rho > 0 else -math.inf
         return lam, 1, 0.0, 0.0
@@ -163,7 +165,9 @@ def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, gra
     st : (F, 2) texture coordinates. mode 0: LOD from the 2x2 quads of ``st`` (``texture``),
     one lambda per quad from its lower-left pixel as llvmpipe does; mode 1: from ``grads``
     (F, 4) = (ds/dx, dt/dx, ds/dy, dt/dy) (``textureGrad``); mode 2: lambda_base = ``lods``
-    (F,) (``textureLod``: no bias, no anisotropy). ``bias`` (F,) is the shader's bias.
+    (F,) (``textureLod``: no shader bias, no anisotropy; the texture's lod_bias still applies,
+    eq. 8.7 with lambda_base = lod, as llvmpipe and softpipe do). ``bias`` (F,) is the shader's
+    bias.
     Fragments with a non-finite coordinate get (0, 0, 0, 0). ``out`` is (F, 4) float32.
     """
     F = st.shape[0]
@@ -195,7 +199,7 @@ def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, gra
                                                  grads[f, 3], wb, hb, max_aniso)
             else:
                 lam_b, n, ms, mt = lods[f], 1, 0.0, 0.0
-            lam = _final_lod(lam_b, bias[f] if mode != 2 else -params[0], params)
+            lam = _final_lod(lam_b, bias[f], params)
             acc[:] = 0.0
             if n <= 1 or lam <= 0.0:
                 _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, 1.0, acc)
@@ -203,8 +207,10 @@ def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, gra
                 # N samples spread evenly along the footprint's major axis.
                 for k in range(n):
                     o = (k + 0.5) / n - 0.5
-                    _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s + o * ms,
-                                t + o * mt, lam, 1.0 / n, acc)
+                    # Clamped again: a huge footprint must not push floor() past int64.
+                    _sample_lod(data, offs, ws_, hs_, base, q, codes, border,
+                                _finite_coord(s + o * ms), _finite_coord(t + o * mt), lam,
+                                1.0 / n, acc)
             for c in range(4):
                 out[f, c] = acc[c]
 

@@ -150,10 +150,12 @@ class Texture:
             raise ShapeError("levels must be a non-empty list of images, level 0 first")
         kwargs.setdefault("max_level", len(levels) - 1)
         min_filter = kwargs.pop("min_filter", "nearest_mipmap_linear")
+        # base_level is set once every level is there (it may name a level above 0).
+        base_level = kwargs.pop("base_level", 0)
         tex = cls(levels[0], min_filter="linear", **kwargs)
         for i, image in enumerate(levels[1:], start=1):
             tex.set_level(i, image)
-        return tex.with_params(min_filter=min_filter)
+        return tex.with_params(min_filter=min_filter, base_level=base_level)
 
     def set_level(self, level, image):
         """glTexImage2D: set mip level ``level`` (its size must follow the floor rule)."""
