@@ -44,7 +44,7 @@ _LAZY = {
 }
 
 __all__ = ["ParvoError", "ShapeError", "StateError", "ShaderError", "Framebuffer", "Program",
-           "Blend", "transforms", "scene", "textures", *_LAZY]
+           "Blend", "transforms", "scene", "textures", "shading", *_LAZY]
 
 
 def __getattr__(name):
@@ -52,6 +52,6 @@ def __getattr__(name):
         value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
         globals()[name] = value
         return value
-    if name in ("transforms", "scene", "textures", "mesa"):
+    if name in ("transforms", "scene", "textures", "shading", "mesa"):
         return import_module(f".{name}", __name__)
     raise AttributeError(f"module 'parvo' has no attribute {name!r}")

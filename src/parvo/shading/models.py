@@ -1,0 +1,226 @@
+"""Lighting models: the functions a NumPy shader calls, on arrays of eye-space vectors.
+
+Every vector argument is ``(F, 3)`` (one row per vertex or fragment) or ``(3,)`` (the same for
+all), in eye space: the eye at the origin, looking down -z. Results are ``(F,)`` terms or
+``(F, 3)`` colours, float32. The formulas are those of SPEC.md, Shading:
+
+    lambert(n, l)                   max(n . l, 0)
+    phong(n, l, v, s)               max(r . v, 0)^s,  r = reflect(-l, n)        (Phong 1975)
+    blinn_phong(n, l, v, s)         max(n . h, 0)^s,  h = normalize(l + v)      (Blinn 1977)
+    shade(lights, p, n, ...)        emission + k_d (ambient + sum_i c_i f_i max(n . l_i, 0))
+                                             + k_s sum_i c_i f_i [n . l_i > 0] spec_i
+
+with ``c_i`` a light's colour times intensity and ``f_i`` its attenuation times spot factor
+(:func:`each_light`). The specular term is counted only where the light is in front of the
+surface (n . l > 0), as GL's fixed-function lighting does (OpenGL 2.1, §2.14.1), so no highlight
+appears on the dark side of a thin surface. ``n``, ``l`` and ``v`` must be unit vectors; use
+:func:`normalize`, which maps a zero vector to zero instead of NaN (a zero normal then gets the
+ambient term only).
+"""
+
+import numpy as np
+
+from ..errors import ShapeError, StateError
+from .lights import DIRECTIONAL, SPOT, EyeLights
+
+__all__ = ["normalize", "dot", "reflect", "lambert", "phong", "blinn_phong", "SPECULAR_MODELS",
+           "each_light", "lighting", "shade"]
+
+#: The specular models :func:`lighting` and :func:`shade` accept.
+SPECULAR_MODELS = ("blinn_phong", "phong")
+
+_TINY = np.float32(1e-30)
+
+
+def normalize(v):
+    """``v / |v|`` row by row; rows of length 0 (or NaN) stay 0 rather than becoming NaN.
+
+    Parameters
+    ----------
+    v : (F, k) or (k,) array
+
+    Returns
+    -------
+    same shape, float32
+    """
+    v = np.asarray(v, np.float32)
+    length = np.sqrt((v * v).sum(axis=-1, keepdims=True))
+    ok = length > _TINY
+    return np.where(ok, v / np.where(ok, length, 1.0), 0.0).astype(np.float32)
+
+
+def dot(a, b):
+    """Row-wise dot product: ``(F, k), (F, k) -> (F,)`` (either may be one ``(k,)`` row)."""
+    return (np.asarray(a, np.float32) * np.asarray(b, np.float32)).sum(axis=-1)
+
+
+def reflect(i, n):
+    """GLSL ``reflect``: ``i - 2 (n . i) n``, the mirror image of ``i`` about the plane of ``n``.
+
+    ``n`` must be a unit vector. ``reflect(-l, n)`` is the direction light from ``l`` leaves in.
+    """
+    i = np.asarray(i, np.float32)
+    n = np.asarray(n, np.float32)
+    return i - 2.0 * dot(n, i)[..., None] * n
+
+
+def lambert(n, l):
+    """Lambert's diffuse term ``max(n . l, 0)``: (F,)."""
+    return np.maximum(dot(n, l), 0.0)
+
+
+def _power(x, shininess):
+    # max(x, 0)^s; x^0 = 1, as the fixed-function pipeline has it.
+    return np.power(np.maximum(x, 0.0), np.asarray(shininess, np.float32)).astype(np.float32)
+
+
+def phong(n, l, v, shininess):
+    """Phong's specular term ``max(r . v, 0)^shininess`` with ``r = reflect(-l, n)``: (F,).
+
+    Parameters
+    ----------
+    n, l, v : (F, 3) or (3,) unit vectors
+        Normal, direction to the light, direction to the eye.
+    shininess : float or (F,)
+    """
+    r = reflect(-np.asarray(l, np.float32), n)
+    return _power(dot(r, v), shininess)
+
+
+def blinn_phong(n, l, v, shininess):
+    """Blinn's specular term ``max(n . h, 0)^shininess`` with the halfway vector
+    ``h = normalize(l + v)``: (F,)."""
+    h = normalize(np.asarray(l, np.float32) + np.asarray(v, np.float32))
+    return _power(dot(n, h), shininess)
+
+
+_SPECULAR = {"blinn_phong": blinn_phong, "phong": phong}
+
+
+def _check_lights(lights):
+    if not isinstance(lights, EyeLights):
+        raise ShapeError(
+            "lights must be eye-space EyeLights, made by parvo.shading.pack_lights(lights, view) "
+            f"(or parvo.shading.uniforms), got {type(lights).__name__}")
+
+
+def _rows(name, a):
+    a = np.asarray(a, np.float32)
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise ShapeError(f"{name} must be an (F, 3) array of eye-space vectors, got shape "
+                         f"{a.shape}")
+    return a
+
+
+def each_light(lights, position):
+    """The light arriving at eye-space points, light by light (ambient lights excluded).
+
+    Yields, for each non-ambient light of ``lights`` (an :class:`EyeLights`), a tuple
+    ``(l, falloff, color)``: ``l`` (F, 3) the unit vectors from the points towards the light,
+    ``falloff`` (F,) its attenuation times spot factor, ``color`` (3,) its colour times intensity.
+
+    Attenuation is GL's ``1 / (kc + kl d + kq d^2)``; the spot factor is
+    ``max(-l . s, 0)^exponent`` inside the cone ``-l . s >= cos(cutoff)`` and 0 outside
+    (OpenGL 2.1, §2.14.1). A point exactly at a light gets no light from it (``l`` = 0).
+    """
+    _check_lights(lights)
+    p = _rows("position", position)
+    for i in range(len(lights)):
+        if lights.kind[i] == DIRECTIONAL:
+            l = np.broadcast_to(lights.to_light[i], p.shape)
+            falloff = np.ones(len(p), np.float32)
+        else:
+            to_light = lights.position[i] - p
+            d = np.sqrt((to_light * to_light).sum(-1))
+            l = normalize(to_light)
+            kc, kl, kq = lights.attenuation[i]
+            falloff = 1.0 / np.maximum(kc + kl * d + kq * d * d, _TINY)
+            if lights.kind[i] == SPOT:
+                cos_axis = -dot(l, lights.spot_direction[i])
+                inside = cos_axis >= lights.cos_cutoff[i]
+                falloff = falloff * np.where(inside, _power(cos_axis, lights.exponent[i]), 0.0)
+            falloff = np.where(d > 0, falloff, 0.0).astype(np.float32)
+        yield l, falloff, lights.color[i]
+
+
+def _view_vectors(position, local_viewer):
+    # GL_LIGHT_MODEL_LOCAL_VIEWER: towards the eye at the origin, or (0, 0, 1) for an eye at
+    # infinity (the right choice under an orthographic projection).
+    if local_viewer:
+        return normalize(-position)
+    return np.broadcast_to(np.array([0.0, 0.0, 1.0], np.float32), position.shape)
+
+
+def _specular_model(name):
+    if name not in _SPECULAR:
+        raise StateError(f"specular_model {name!r} is not accepted; use one of {SPECULAR_MODELS}")
+    return _SPECULAR[name]
+
+
+def lighting(lights, position, normal, shininess=32.0, specular_model="blinn_phong",
+             local_viewer=True):
+    """The light reflected at eye-space points, before the material's colours multiply it.
+
+    Parameters
+    ----------
+    lights : EyeLights
+    position : (F, 3) eye-space points
+    normal : (F, 3) eye-space normals, any length (normalized here; zero stays zero)
+    shininess : float or (F,)
+    specular_model : "blinn_phong" (default) or "phong"
+    local_viewer : bool
+        View vectors towards the eye at the origin (perspective), or all (0, 0, 1)
+        (GL_LIGHT_MODEL_LOCAL_VIEWER false; right for orthographic views).
+
+    Returns
+    -------
+    diffuse : (F, 3) float32
+        ``ambient + sum_i c_i f_i max(n . l_i, 0)``, to multiply by the base colour.
+    specular : (F, 3) float32
+        ``sum_i c_i f_i [n . l_i > 0] spec_i``, to multiply by the specular colour.
+    """
+    _check_lights(lights)
+    spec_term = _specular_model(specular_model)
+    p = _rows("position", position)
+    n = normalize(_rows("normal", normal))
+    if len(n) != len(p):
+        raise ShapeError(f"position and normal must have the same rows, got {len(p)} and "
+                         f"{len(n)}")
+    v = _view_vectors(p, local_viewer)
+    diffuse = np.empty(p.shape, np.float32)
+    diffuse[:] = lights.ambient
+    specular = np.zeros(p.shape, np.float32)
+    for l, falloff, color in each_light(lights, p):
+        n_dot_l = dot(n, l)
+        diffuse += (falloff * np.maximum(n_dot_l, 0.0))[:, None] * color
+        s = np.where(n_dot_l > 0, spec_term(n, l, v, shininess), 0.0)
+        specular += (falloff * s)[:, None] * color
+    return diffuse, specular
+
+
+def shade(lights, position, normal, base_color=(0.8, 0.8, 0.8), specular=(0.5, 0.5, 0.5),
+          shininess=32.0, emission=(0.0, 0.0, 0.0), specular_model="blinn_phong",
+          local_viewer=True):
+    """Ambient + diffuse + specular from every light: the colour of eye-space points.
+
+    ``emission + base_color * diffuse + specular * specular_light`` with
+    ``(diffuse, specular_light) = lighting(...)``; see the module docstring for the sum.
+
+    Parameters
+    ----------
+    lights : EyeLights
+    position, normal : (F, 3)
+    base_color, specular, emission : (3,) or (F, 3)
+        Material colours (already sampled, if they come from textures). ``base_color`` is both
+        the diffuse and the ambient reflectance.
+    shininess : float or (F,)
+    specular_model, local_viewer
+        As for :func:`lighting`.
+
+    Returns
+    -------
+    (F, 3) float32 linear RGB, not clamped
+    """
+    diffuse, spec = lighting(lights, position, normal, shininess, specular_model, local_viewer)
+    rgb = np.asarray(emission, np.float32) + np.asarray(base_color, np.float32)[..., :3] * diffuse
+    return (rgb + np.asarray(specular, np.float32) * spec).astype(np.float32)
