@@ -769,3 +769,17 @@ def test_texture_in_a_fragment_shader_draw():
     parvo.draw(fb, prog, {"p": clip, "uv": FLOOR_UV.astype(np.float32)},
                np.array([[0, 1, 2], [0, 2, 3]]), {"tex": tex})
     np.testing.assert_array_equal(fb.to_array(), img)
+
+
+@pytest.mark.parametrize("max_anisotropy", [1, 4, 8, 16])
+def test_anisotropic_samples_cover_the_footprint_even_when_lambda_is_magnification(max_anisotropy):
+    # 1-texel black/white stripes; a footprint 8 texels long across them and half a texel
+    # wide: the average is 1/2 whatever N is, also when log2(rho_max / N) <= 0.
+    n = 64
+    img = np.zeros((n, n), np.float32)
+    img[:, 1::2] = 1.0
+    tex = parvo.Texture(img, mipmaps=True, min_filter="linear_mipmap_linear",
+                        max_anisotropy=max_anisotropy)
+    s0, t0, ds, dt = 33.5 / n, 0.5, 8.0 / n, 0.5 / n
+    uv = np.array([[s0, t0], [s0 + ds, t0], [s0, t0 + dt], [s0 + ds, t0 + dt]])
+    assert parvo.texture(tex, uv)[0, 0] == pytest.approx(0.5, abs=1e-6)

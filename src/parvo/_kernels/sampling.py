@@ -22,6 +22,10 @@ from ..textures.state import MAX_TEXTURE_LOD_BIAS
 # fit in int64 (far beyond any texture size; repeat and mirror modes are unaffected at the
 # float32 precision coordinates arrive with).
 _COORD_LIMIT = 2.0 ** 40
+# Quads are handed to threads in blocks of BLOCK, block b to lane b mod LANES: the costly
+# quads (near a horizon, say) are spread over every thread instead of landing on one.
+BLOCK = 64
+LANES = 64
 
 
 @njit(cache=True, inline="always")
@@ -171,48 +175,61 @@ def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, gra
     Fragments with a non-finite coordinate get (0, 0, 0, 0). ``out`` is (F, 4) float32.
     """
     F = st.shape[0]
-    base, q = levels[0], levels[1]
-    wb, hb = ws_[base], hs_[base]
     max_aniso = params[3] if codes[0] >= 2 else 1.0
     nq = (F + 3) // 4
-    for g in prange(nq):
+    nblk = (nq + BLOCK - 1) // BLOCK
+    for lane in prange(LANES):
         acc = np.zeros(4)
-        f0 = 4 * g
-        f1 = min(f0 + 4, F)
-        # Level of detail for the quad (mode 0) or per fragment.
-        lam_q, n_q, ms_q, mt_q = 0.0, 1, 0.0, 0.0
-        if mode == 0 and f1 - f0 == 4:
-            lam_q, n_q, ms_q, mt_q = footprint_lod(
-                st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1],
-                st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1], wb, hb, max_aniso)
-        for f in range(f0, f1):
-            s, t = st[f, 0], st[f, 1]
-            if not (math.isfinite(s) and math.isfinite(t)):
-                for c in range(4):
-                    out[f, c] = 0.0
-                continue
-            s, t = _finite_coord(s), _finite_coord(t)
-            if mode == 0:
-                lam_b, n, ms, mt = lam_q, n_q, ms_q, mt_q
-            elif mode == 1:
-                lam_b, n, ms, mt = footprint_lod(grads[f, 0], grads[f, 1], grads[f, 2],
-                                                 grads[f, 3], wb, hb, max_aniso)
-            else:
-                lam_b, n, ms, mt = lods[f], 1, 0.0, 0.0
-            lam = _final_lod(lam_b, bias[f], params)
-            acc[:] = 0.0
-            if n <= 1 or lam <= 0.0:
-                _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, 1.0, acc)
-            else:
-                # N samples spread evenly along the footprint's major axis.
-                for k in range(n):
-                    o = (k + 0.5) / n - 0.5
-                    # Clamped again: a huge footprint must not push floor() past int64.
-                    _sample_lod(data, offs, ws_, hs_, base, q, codes, border,
-                                _finite_coord(s + o * ms), _finite_coord(t + o * mt), lam,
-                                1.0 / n, acc)
+        for blk in range(lane, nblk, LANES):
+            for g in range(blk * BLOCK, min(nq, (blk + 1) * BLOCK)):
+                _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode,
+                             grads, lods, bias, max_aniso, acc, out)
+
+
+@njit(cache=True)
+def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,
+                 bias, max_aniso, acc, out):
+    F = st.shape[0]
+    base, q = levels[0], levels[1]
+    wb, hb = ws_[base], hs_[base]
+    f0 = 4 * g
+    f1 = min(f0 + 4, F)
+    # Level of detail for the quad (mode 0) or per fragment.
+    lam_q, n_q, ms_q, mt_q = 0.0, 1, 0.0, 0.0
+    if mode == 0 and f1 - f0 == 4:
+        lam_q, n_q, ms_q, mt_q = footprint_lod(
+            st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1],
+            st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1], wb, hb, max_aniso)
+    for f in range(f0, f1):
+        s, t = st[f, 0], st[f, 1]
+        if not (math.isfinite(s) and math.isfinite(t)):
             for c in range(4):
-                out[f, c] = acc[c]
+                out[f, c] = 0.0
+            continue
+        s, t = _finite_coord(s), _finite_coord(t)
+        if mode == 0:
+            lam_b, n, ms, mt = lam_q, n_q, ms_q, mt_q
+        elif mode == 1:
+            lam_b, n, ms, mt = footprint_lod(grads[f, 0], grads[f, 1], grads[f, 2],
+                                             grads[f, 3], wb, hb, max_aniso)
+        else:
+            lam_b, n, ms, mt = lods[f], 1, 0.0, 0.0
+        lam = _final_lod(lam_b, bias[f], params)
+        acc[:] = 0.0
+        if n <= 1:
+            _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, 1.0, acc)
+        else:
+            # N samples spread evenly along the footprint's major axis, each filtered at
+            # lambda = log2(rho_max / N), which may be a magnification (lambda <= 0) when the
+            # major axis spans fewer than N texels: the N samples still cover the footprint.
+            for k in range(n):
+                o = (k + 0.5) / n - 0.5
+                # Clamped again: a huge footprint must not push floor() past int64.
+                _sample_lod(data, offs, ws_, hs_, base, q, codes, border,
+                            _finite_coord(s + o * ms), _finite_coord(t + o * mt), lam,
+                            1.0 / n, acc)
+        for c in range(4):
+            out[f, c] = acc[c]
 
 
 @njit(cache=True, parallel=True)
@@ -319,55 +336,64 @@ def sample_ewa(data, offs, ws_, hs_, levels, codes, border, st, max_ecc, out):
     ellipse is at most ``max_ecc`` times longer than wide (pbrt's eccentricity clamp); the level
     is lambda = log2(minor axis in base-level texels), blended linearly between two levels.
     """
+    nq = (st.shape[0] + 3) // 4
+    nblk = (nq + BLOCK - 1) // BLOCK
+    for lane in prange(LANES):
+        acc = np.zeros(4)
+        for blk in range(lane, nblk, LANES):
+            for g in range(blk * BLOCK, min(nq, (blk + 1) * BLOCK)):
+                _ewa_quad(g, data, offs, ws_, hs_, levels, codes, border, st, max_ecc, acc, out)
+
+
+@njit(cache=True)
+def _ewa_quad(g, data, offs, ws_, hs_, levels, codes, border, st, max_ecc, acc, out):
     F = st.shape[0]
     base, q = levels[0], levels[1]
     wb, hb = ws_[base], hs_[base]
     ws, wt = codes[2], codes[3]
-    for g in prange((F + 3) // 4):
-        f0 = 4 * g
-        acc = np.zeros(4)
-        if f0 + 3 < F:
-            ds0, dt0 = st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1]
-            ds1, dt1 = st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1]
+    f0 = 4 * g
+    if f0 + 3 < F:
+        ds0, dt0 = st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1]
+        ds1, dt1 = st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1]
+    else:
+        ds0, dt0, ds1, dt1 = 0.0, 0.0, 0.0, 0.0
+    # Order the axes: (ds0, dt0) major; measured in base-level texels.
+    l0 = math.sqrt((ds0 * wb) ** 2 + (dt0 * hb) ** 2)
+    l1 = math.sqrt((ds1 * wb) ** 2 + (dt1 * hb) ** 2)
+    if l1 > l0:
+        ds0, dt0, ds1, dt1, l0, l1 = ds1, dt1, ds0, dt0, l1, l0
+    # Clamp the eccentricity by lengthening the minor axis.
+    if l1 * max_ecc < l0:
+        if l1 > 0.0:
+            k = l0 / (l1 * max_ecc)
+            ds1 *= k
+            dt1 *= k
         else:
-            ds0, dt0, ds1, dt1 = 0.0, 0.0, 0.0, 0.0
-        # Order the axes: (ds0, dt0) major; measured in base-level texels.
-        l0 = math.sqrt((ds0 * wb) ** 2 + (dt0 * hb) ** 2)
-        l1 = math.sqrt((ds1 * wb) ** 2 + (dt1 * hb) ** 2)
-        if l1 > l0:
-            ds0, dt0, ds1, dt1, l0, l1 = ds1, dt1, ds0, dt0, l1, l0
-        # Clamp the eccentricity by lengthening the minor axis.
-        if l1 * max_ecc < l0:
-            if l1 > 0.0:
-                k = l0 / (l1 * max_ecc)
-                ds1 *= k
-                dt1 *= k
-            else:
-                # A degenerate footprint: take a minor axis perpendicular to the major one.
-                ds1, dt1 = -dt0 * hb / wb / max_ecc, ds0 * wb / hb / max_ecc
-            l1 = l0 / max_ecc
-        lam = math.log2(l1) if l1 > 0.0 else 0.0
-        if not math.isfinite(lam):
-            lam = 0.0
-        lam = min(max(lam, 0.0), float(q - base))
-        d1 = base + np.int64(math.floor(lam))
-        frac = lam - math.floor(lam)
-        d2 = min(d1 + 1, q)
-        for f in range(f0, min(f0 + 4, F)):
-            s, t = st[f, 0], st[f, 1]
-            if not (math.isfinite(s) and math.isfinite(t)):
-                for c in range(4):
-                    out[f, c] = 0.0
-                continue
-            s, t = _finite_coord(s), _finite_coord(t)
-            acc[:] = 0.0
-            _ewa_level(data, offs[d1], ws_[d1], hs_[d1], ws, wt, border, s, t, ds0, dt0, ds1,
-                       dt1, 1.0 - frac, acc)
-            if frac > 0.0:
-                _ewa_level(data, offs[d2], ws_[d2], hs_[d2], ws, wt, border, s, t, ds0, dt0,
-                           ds1, dt1, frac, acc)
+            # A degenerate footprint: take a minor axis perpendicular to the major one.
+            ds1, dt1 = -dt0 * hb / wb / max_ecc, ds0 * wb / hb / max_ecc
+        l1 = l0 / max_ecc
+    lam = math.log2(l1) if l1 > 0.0 else 0.0
+    if not math.isfinite(lam):
+        lam = 0.0
+    lam = min(max(lam, 0.0), float(q - base))
+    d1 = base + np.int64(math.floor(lam))
+    frac = lam - math.floor(lam)
+    d2 = min(d1 + 1, q)
+    for f in range(f0, min(f0 + 4, F)):
+        s, t = st[f, 0], st[f, 1]
+        if not (math.isfinite(s) and math.isfinite(t)):
             for c in range(4):
-                out[f, c] = acc[c]
+                out[f, c] = 0.0
+            continue
+        s, t = _finite_coord(s), _finite_coord(t)
+        acc[:] = 0.0
+        _ewa_level(data, offs[d1], ws_[d1], hs_[d1], ws, wt, border, s, t, ds0, dt0, ds1,
+                   dt1, 1.0 - frac, acc)
+        if frac > 0.0:
+            _ewa_level(data, offs[d2], ws_[d2], hs_[d2], ws, wt, border, s, t, ds0, dt0,
+                       ds1, dt1, frac, acc)
+        for c in range(4):
+            out[f, c] = acc[c]
 
 
 @njit(cache=True, parallel=True)
