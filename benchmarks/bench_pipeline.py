@@ -1,0 +1,163 @@
+"""parvo against Mesa's llvmpipe on the standard scenes, and parvo's scaling and start-up.
+
+    python benchmarks/bench_pipeline.py [--frames 5] [--quick] [--write docs/performance.md]
+
+Scenes (each rendered by parvo and by llvmpipe in this run, warm, median of --frames frames,
+read back to host memory; ratio = parvo / llvmpipe):
+
+1. standard: UV sphere 256 x 128 quads (65k triangles) above a ground quad, a 1024^2 RGBA
+   texture sampled linear_mipmap_linear (repeated 8x on the ground), per-fragment Blinn-Phong,
+   one point light, depth test, 1024 x 1024; once as a user NumPy shader, once with the
+   built-in Phong program (parvo.shading.programs.phong, Blinn-Phong highlight).
+2. dense: the same with a 1024 x 512-quad sphere (1M triangles).
+3. fill: a 64 x 32-quad sphere at 2048 x 2048.
+4. scaling: frame time against triangle count and against pixel count (user shader).
+5. start-up: import parvo; first frame in a fresh process with a warm compile cache and with
+   a cold one; peak memory of a 4096^2 frame.
+"""
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+from scenes import (Llvmpipe, builtin_uniforms, render_parvo, standard_scene,
+                    user_program)
+
+import parvo
+
+HERE = Path(__file__).resolve().parent
+
+
+def timed(fn, frames):
+    fn()
+    times = []
+    for _ in range(frames):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def compare(name, objects, size, frames, rows, builtin=True):
+    textured = "tex" in objects[0][1]
+    gl = Llvmpipe(objects, size)
+    t_gl = timed(gl.render, frames)
+    prog = user_program(textured)
+    t_user = timed(lambda: render_parvo(objects, size, prog), frames)
+    rows.append((name, "user NumPy shader", t_user, t_gl))
+    if builtin:
+        from parvo.shading import programs
+
+        b = builtin_uniforms(objects)
+        t_b = timed(lambda: render_parvo(b, size, programs.phong), frames)
+        rows.append((name, "built-in Phong program", t_b, t_gl))
+    print(f"  {name}: done", file=sys.stderr)
+    return gl.renderer
+
+
+def in_fresh_process(code, env=None):
+    e = dict(os.environ, **(env or {}))
+    r = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                       text=True, env=e, cwd=HERE, timeout=600)
+    if r.returncode:
+        raise RuntimeError(r.stderr)
+    return r.stdout.strip().splitlines()[-1]
+
+
+FIRST_FRAME = """
+    import time; t0 = time.perf_counter()
+    from scenes import render_parvo, standard_scene, user_program
+    objects = standard_scene(1024, textured=True)
+    render_parvo(objects, 1024, user_program(True))
+    print(time.perf_counter() - t0)
+"""
+PEAK_MEMORY = """
+    import resource
+    from scenes import render_parvo, standard_scene, user_program
+    objects = standard_scene(4096, textured=True)
+    render_parvo(objects, 4096, user_program(True))
+    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+"""
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=5)
+    ap.add_argument("--quick", action="store_true", help="fewer points on the curves")
+    ap.add_argument("--write", type=Path, default=None, help="write the report (Markdown)")
+    args = ap.parse_args()
+
+    rows = []
+    renderer = compare("standard", standard_scene(1024, textured=True), 1024, args.frames,
+                       rows)
+    compare("dense", standard_scene(1024, 1024, 512, textured=True), 1024, args.frames, rows)
+    compare("fill", standard_scene(2048, 64, 32, textured=True), 2048, args.frames, rows)
+
+    tri_counts = [(16, 32), (64, 32), (128, 64), (256, 128), (512, 256), (1024, 512)]
+    if not args.quick:
+        tri_counts.append((2048, 1024))
+    tri_rows = []
+    prog = user_program(True)
+    for seg, ring in tri_counts:
+        objects = standard_scene(1024, seg, ring, textured=True)
+        n = sum(len(m.indices) for m, _ in objects)
+        tri_rows.append((n, timed(lambda: render_parvo(objects, 1024, prog), 3)))
+    pix_rows = []
+    sizes = [256, 512, 1024, 2048] + ([] if args.quick else [4096])
+    for size in sizes:
+        objects = standard_scene(size, 64, 32, textured=True)
+        pix_rows.append((size, timed(lambda: render_parvo(objects, size, prog), 3)))
+
+    t_import = float(in_fresh_process(
+        "import time; t0 = time.perf_counter(); import parvo; print(time.perf_counter() - t0)"))
+    t_warm = float(in_fresh_process(FIRST_FRAME))
+    with tempfile.TemporaryDirectory() as cache:
+        t_cold = float(in_fresh_process(FIRST_FRAME, {"NUMBA_CACHE_DIR": cache}))
+    peak = float(in_fresh_process(PEAK_MEMORY))
+
+    import numba
+
+    lines = [
+        "# Performance",
+        "",
+        f"*Made by `python benchmarks/bench_pipeline.py{' --quick' if args.quick else ''}` on "
+        f"{time.strftime('%Y-%m-%d')}: parvo {parvo.__version__}, Numba {numba.__version__}, "
+        f"NumPy {np.__version__}, Python {platform.python_version()}, {os.cpu_count()} cores "
+        f"({platform.processor() or platform.machine()}), {numba.get_num_threads()} Numba "
+        f"threads; the reference is {renderer}. Median of {args.frames} warm frames, read back "
+        "to host memory.*",
+        "",
+        "| scene | parvo path | parvo ms | llvmpipe ms | ratio |",
+        "| --- | --- | ---: | ---: | ---: |",
+    ]
+    for name, path, tp, tg in rows:
+        lines.append(f"| {name} | {path} | {tp * 1e3:.1f} | {tg * 1e3:.1f} | {tp / tg:.2f} |")
+    lines += ["", "Frame time against triangle count (1024 x 1024, user shader, textured):", "",
+              "| triangles | ms |", "| ---: | ---: |"]
+    for n, t in tri_rows:
+        lines.append(f"| {n} | {t * 1e3:.1f} |")
+    lines += ["", "Frame time against pixel count (4k-triangle sphere, user shader, textured):",
+              "", "| size | ms | ns per pixel |", "| ---: | ---: | ---: |"]
+    for s, t in pix_rows:
+        lines.append(f"| {s} x {s} | {t * 1e3:.1f} | {t * 1e9 / s / s:.1f} |")
+    lines += ["", "| start-up | |", "| --- | ---: |",
+              f"| `import parvo` | {t_import:.2f} s |",
+              f"| first frame, fresh process, warm compile cache | {t_warm:.2f} s |",
+              f"| first frame ever (cold compile cache) | {t_cold:.1f} s |",
+              f"| peak memory of a 4096 x 4096 frame | {peak:.0f} MiB |", ""]
+    text = "\n".join(lines)
+    print(text)
+    if args.write:
+        args.write.write_text(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,185 @@
+"""The benchmark scenes, built once for parvo and once for Mesa's llvmpipe (moderngl, EGL).
+
+The standard scene: a UV sphere (256 x 128 quads by default) above a ground quad, per-fragment
+Blinn-Phong with one point light, depth test and back-face culling, optionally a 1024 x 1024
+RGBA texture sampled linear_mipmap_linear (once around the sphere, repeated 8 times on the
+ground). Each renderer draws a frame and reads it back to host memory.
+"""
+
+import os
+
+import numpy as np
+
+os.environ.setdefault("EGL_PLATFORM", "surfaceless")
+
+import parvo  # noqa: E402
+from parvo import transforms as T  # noqa: E402
+from parvo.scene import plane, uv_sphere  # noqa: E402
+
+GLSL_VERTEX = """
+#version 330
+uniform mat4 model_view; uniform mat4 projection; uniform mat3 normal_matrix;
+in vec3 position; in vec3 normal; in vec2 uv;
+out vec3 eye_pos; out vec3 eye_normal; out vec2 v_uv;
+void main() {
+    vec4 e = model_view * vec4(position, 1.0);
+    eye_pos = e.xyz; eye_normal = normal_matrix * normal; v_uv = uv;
+    gl_Position = projection * e;
+}
+"""
+GLSL_FRAGMENT = """
+#version 330
+uniform vec3 light_eye; uniform vec3 color; uniform float ambient; uniform float specular;
+uniform float shininess; uniform bool textured; uniform sampler2D tex;
+in vec3 eye_pos; in vec3 eye_normal; in vec2 v_uv; out vec4 frag_color;
+void main() {
+    vec3 base = textured ? texture(tex, v_uv).rgb : color;
+    vec3 n = normalize(eye_normal); if (!gl_FrontFacing) n = -n;
+    vec3 l = normalize(light_eye - eye_pos), v = normalize(-eye_pos), h = normalize(l + v);
+    float d = max(dot(n, l), 0.0);
+    float s = pow(max(dot(n, h), 0.0), shininess) * (d > 0.0 ? 1.0 : 0.0);
+    frag_color = vec4(base * (ambient + d) + specular * s, 1.0);
+}
+"""
+
+
+def texture_image(size=1024):
+    """A 1024 x 1024 RGBA test pattern: checks with colour ramps, so every level differs."""
+    yy, xx = np.mgrid[0:size, 0:size]
+    check = ((xx // 64 + yy // 64) % 2).astype(np.float32)
+    img = np.stack([0.3 + 0.6 * check, 0.2 + 0.6 * xx / size, 0.2 + 0.6 * yy / size,
+                    np.ones_like(check)], axis=-1)
+    return (img * 255 + 0.5).astype(np.uint8)
+
+
+# The user shaders: what a user writes with NumPy, the GLSL above line for line.
+
+def lit_vertex(v, u):
+    """Object space to clip space; eye-space position and normal for lighting."""
+    p = np.c_[v.position, np.ones(len(v.position), np.float32)]
+    eye = p @ u.model_view.T
+    return {"gl_Position": p @ (u.projection @ u.model_view).T, "eye_pos": eye[:, :3],
+            "eye_normal": v.normal @ u.normal_matrix.T, "uv": v.uv}
+
+
+def _normalize(a):
+    return a / np.maximum(np.linalg.norm(a, axis=-1, keepdims=True), 1e-12)
+
+
+def _blinn_phong(base, f, u):
+    n = _normalize(f.eye_normal)
+    n = np.where(f.front_facing[:, None], n, -n)
+    l = _normalize(u.light_eye[None, :] - f.eye_pos)
+    h = _normalize(l + _normalize(-f.eye_pos))
+    d = np.maximum((n * l).sum(-1), 0.0)[:, None]
+    s = np.maximum((n * h).sum(-1), 0.0)[:, None] ** u.shininess * (d > 0)
+    return np.c_[base * (u.ambient + d) + u.specular * s, np.ones(len(d), np.float32)]
+
+
+def blinn_phong_fragment(f, u):
+    return _blinn_phong(u.color[None, :], f, u)
+
+
+def textured_fragment(f, u):
+    return _blinn_phong(parvo.texture(u.tex, f.uv)[:, :3], f, u)
+
+
+def standard_scene(size, segments=256, rings=128, textured=False):
+    """[(mesh, uniforms)] for parvo, sharing everything llvmpipe needs too."""
+    view = T.look_at((0.0, 1.6, 4.5), (0.0, 0.7, 0.0), (0.0, 1.0, 0.0))
+    projection = T.perspective(45.0, 1.0, 0.1, 100.0)
+    light_world = np.array([4.0, 6.0, 5.0, 1.0], np.float32)
+    light_eye = (view @ light_world)[:3]
+    common = dict(projection=projection, light_eye=light_eye, ambient=0.12, specular=0.6,
+                  light_world=light_world[:3], view=view)
+    tex = None
+    if textured:
+        tex = parvo.Texture(texture_image(), mipmaps=True, min_filter="linear_mipmap_linear")
+        common["tex"] = tex
+    ground = plane(size=12.0)
+    if textured:
+        ground.uvs = ground.uvs * 8.0
+    objects = []
+    for mesh, model, color, shin in (
+        (ground, T.identity(), (0.5, 0.55, 0.5), 16.0),
+        (uv_sphere(segments, rings), T.translate(0.0, 1.0, 0.0), (0.85, 0.25, 0.2), 48.0),
+    ):
+        mv = view @ model
+        u = dict(common, model=model, model_view=mv, normal_matrix=T.normal_matrix(mv),
+                 color=np.array(color, np.float32), shininess=shin)
+        objects.append((mesh, u))
+    return objects
+
+
+def user_program(textured):
+    return parvo.Program(lit_vertex, textured_fragment if textured else blinn_phong_fragment)
+
+
+def render_parvo(objects, size, program):
+    fb = parvo.Framebuffer(size, size).clear(color=(0.1, 0.1, 0.12, 1.0))
+    for mesh, u in objects:
+        parvo.draw(fb, program, mesh.attributes, mesh.indices, u, depth_test="less",
+                   cull_face="back")
+    return fb.to_array()
+
+
+def builtin_uniforms(objects):
+    """The same scene for parvo's built-in Phong program (Blinn-Phong highlight)."""
+    from parvo.shading import AmbientLight, Material, PointLight, uniforms
+
+    out = []
+    for mesh, u in objects:
+        base = u.get("tex", u["color"])
+        material = Material(base_color=base, specular=u["specular"], shininess=u["shininess"])
+        lights = [PointLight(position=u["light_world"]), AmbientLight(intensity=u["ambient"])]
+        out.append((mesh, uniforms(u["view"], u["projection"], u["model"], lights, material)))
+    return out
+
+
+class Llvmpipe:
+    """The same scene in OpenGL on Mesa's llvmpipe (in this process, EGL surfaceless)."""
+
+    def __init__(self, objects, size):
+        import moderngl
+
+        self.ctx = moderngl.create_standalone_context(backend="egl", require=330)
+        self.renderer = self.ctx.info["GL_RENDERER"]
+        self.fbo = self.ctx.framebuffer(
+            color_attachments=[self.ctx.renderbuffer((size, size), 4)],
+            depth_attachment=self.ctx.depth_renderbuffer((size, size)),
+        )
+        self.prog = self.ctx.program(vertex_shader=GLSL_VERTEX, fragment_shader=GLSL_FRAGMENT)
+        self.draws, self.size, self.texture = [], size, None
+        if "tex" in objects[0][1]:
+            img = texture_image()[::-1]  # GL's rows start at the bottom
+            self.texture = self.ctx.texture((img.shape[1], img.shape[0]), 4, img.tobytes())
+            self.texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+            self.texture.build_mipmaps()
+        for mesh, u in objects:
+            data = np.hstack([mesh.positions, mesh.normals, mesh.uvs]).astype("f4")
+            vbo = self.ctx.buffer(data.tobytes())
+            ibo = self.ctx.buffer(mesh.indices.astype("i4").tobytes())
+            vao = self.ctx.vertex_array(self.prog, [(vbo, "3f 3f 2f", "position", "normal",
+                                                     "uv")], ibo)
+            self.draws.append((vao, u))
+
+    def render(self):
+        import moderngl
+
+        ctx = self.ctx
+        self.fbo.use()
+        ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.clear(0.1, 0.1, 0.12, 1.0, depth=1.0)
+        if self.texture is not None:
+            self.texture.use(0)
+        for vao, u in self.draws:
+            for name in ("model_view", "projection", "normal_matrix", "light_eye", "color",
+                         "ambient", "specular", "shininess"):
+                if name in self.prog:
+                    v = np.asarray(u[name], np.float32)
+                    self.prog[name].write((v.T if v.ndim == 2 else v).astype("f4").tobytes())
+            if "textured" in self.prog:
+                self.prog["textured"].value = self.texture is not None
+            vao.render(moderngl.TRIANGLES)
+        data = self.fbo.read(components=4)
+        return np.frombuffer(data, np.uint8).reshape(self.size, self.size, 4)[::-1]
