@@ -48,26 +48,28 @@ def wrap(c, n, mode):
 
 
 @njit(cache=True, inline="always")
-def _accumulate_texel(data, off, w, i, j, border, weight, out):
+def _texel(data, off, w, i, j, border):
+    """The 4 channels of texel (i, j) of a level, or the border colour for i or j = -1."""
     if i < 0 or j < 0:
-        for c in range(4):
-            out[c] += weight * border[c]
-    else:
-        k = off + j * w + i
-        for c in range(4):
-            out[c] += weight * data[k, c]
+        return border[0], border[1], border[2], border[3]
+    k = off + j * w + i
+    return data[k, 0], data[k, 1], data[k, 2], data[k, 3]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sample_level(data, off, w, h, s, t, linear, ws, wt, border, weight, out):
     """Add ``weight`` x the NEAREST or LINEAR sample of one level at (s, t) to ``out``."""
     u = s * w
     v = t * h
+    # Accumulate in locals (registers), texel by texel in a fixed order.
+    o0, o1, o2, o3 = out[0], out[1], out[2], out[3]
     if not linear:
         # NEAREST: i = wrap(floor(u)).
         i = wrap(np.int64(math.floor(u)), w, ws)
         j = wrap(np.int64(math.floor(v)), h, wt)
-        _accumulate_texel(data, off, w, i, j, border, weight, out)
+        c0, c1, c2, c3 = _texel(data, off, w, i, j, border)
+        out[0], out[1], out[2], out[3] = (o0 + weight * c0, o1 + weight * c1,
+                                          o2 + weight * c2, o3 + weight * c3)
         return
     # LINEAR: i0 = floor(u - 1/2), alpha = frac(u - 1/2); bilinear blend of four texels.
     fu = math.floor(u - 0.5)
@@ -77,13 +79,22 @@ def sample_level(data, off, w, h, s, t, linear, ws, wt, border, weight, out):
     i0, j0 = np.int64(fu), np.int64(fv)
     i1, j1 = wrap(i0 + 1, w, ws), wrap(j0 + 1, h, wt)
     i0, j0 = wrap(i0, w, ws), wrap(j0, h, wt)
-    _accumulate_texel(data, off, w, i0, j0, border, weight * (1 - a) * (1 - b), out)
-    _accumulate_texel(data, off, w, i1, j0, border, weight * a * (1 - b), out)
-    _accumulate_texel(data, off, w, i0, j1, border, weight * (1 - a) * b, out)
-    _accumulate_texel(data, off, w, i1, j1, border, weight * a * b, out)
+    wgt = weight * (1 - a) * (1 - b)
+    c0, c1, c2, c3 = _texel(data, off, w, i0, j0, border)
+    o0, o1, o2, o3 = o0 + wgt * c0, o1 + wgt * c1, o2 + wgt * c2, o3 + wgt * c3
+    wgt = weight * a * (1 - b)
+    c0, c1, c2, c3 = _texel(data, off, w, i1, j0, border)
+    o0, o1, o2, o3 = o0 + wgt * c0, o1 + wgt * c1, o2 + wgt * c2, o3 + wgt * c3
+    wgt = weight * (1 - a) * b
+    c0, c1, c2, c3 = _texel(data, off, w, i0, j1, border)
+    o0, o1, o2, o3 = o0 + wgt * c0, o1 + wgt * c1, o2 + wgt * c2, o3 + wgt * c3
+    wgt = weight * a * b
+    c0, c1, c2, c3 = _texel(data, off, w, i1, j1, border)
+    out[0], out[1], out[2], out[3] = (o0 + wgt * c0, o1 + wgt * c1, o2 + wgt * c2,
+                                      o3 + wgt * c3)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight, out):
     """Add weight x the sample at (s, t) with level of detail lam (§8.14.2, §8.14.3)."""
     min_code, mag_linear, wrap_s, wrap_t = codes[0], codes[1] == 1, codes[2], codes[3]
