@@ -2,7 +2,7 @@
 
 A UV sphere of 256 x 128 quads (65k triangles) above a ground quad, 1024 x 1024, per-fragment
 Blinn-Phong with one point light written as a user NumPy shader
-(``parvo.demo.blinn_phong_fragment``) and the same shading in GLSL for llvmpipe, depth test,
+(``scenes.blinn_phong_fragment``) and the same shading in GLSL for llvmpipe, depth test,
 back-face culling, read back to host memory. Frames are timed warm; the median is reported.
 
     python benchmarks/bench_standard.py [--frames 7] [--size 1024] [--threads N]

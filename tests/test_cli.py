@@ -14,11 +14,16 @@ def test_demo_writes_the_scene(tmp_path):
     assert main(["demo", "-o", str(out), "--size", "160x120"]) == 0
     img = np.asarray(Image.open(out))
     assert img.shape == (120, 160, 4)
-    # Sky at the top, the red sphere in the middle, the floor at the bottom.
-    sky, centre, floor = img[2, 80, :3], img[55, 80, :3], img[-2, 10, :3]
+    img = img.astype(int)
+    # Sky at the top, the floor at the bottom; the red Gouraud and Phong spheres side by side
+    # left of the centre, the blue toon teapot on the right.
+    sky, floor = img[2, 80, :3], img[-2, 10, :3]
     assert sky[2] > sky[0] and sky[2] > 150
-    assert centre[0] > 2 * centre[1] and centre[0] > 100
-    assert abs(int(floor[0]) - int(floor[2])) < 40
+    assert abs(floor[0] - floor[2]) < 40
+    for red in (img[65, 32, :3], img[65, 75, :3]):
+        assert red[0] > 2 * red[1] and red[0] > 100
+    teapot = img[63, 122, :3]
+    assert teapot[2] > teapot[0] + 100
     assert not list(tmp_path.glob("*.part"))
 
 

@@ -1,5 +1,11 @@
 """parvo: the OpenGL graphics pipeline in Python, on any CPU.
 
+    scene = parvo.Scene([parvo.Object(parvo.scene.teapot(), parvo.Toon(base_color=(1, .5, 0)),
+                                      outline=True)], camera=parvo.Camera(eye=(0, 3, 6)))
+    parvo.render(scene, 640, 480).save("teapot.png")
+
+or one draw call at a time, with your own shaders::
+
     prog = parvo.Program(vertex=my_vertex, fragment=my_fragment)
     fb = parvo.Framebuffer(256, 256).clear(color=(0, 0, 0, 1))
     parvo.draw(fb, prog, attributes={"position": P}, indices=tris, uniforms={"mvp": M},
@@ -9,7 +15,9 @@
 One module per stage of the pipeline: :mod:`parvo.vertex`, :mod:`parvo.assembly`,
 :mod:`parvo.clipping`, :mod:`parvo.rasterization`, :mod:`parvo.interpolation`,
 :mod:`parvo.fragment`, :mod:`parvo.per_fragment`; around them :mod:`parvo.transforms`,
-:mod:`parvo.framebuffer`, :mod:`parvo.state` and :mod:`parvo.program`.
+:mod:`parvo.framebuffer`, :mod:`parvo.state` and :mod:`parvo.program`; the shading models in
+:mod:`parvo.shading`, meshes, cameras and scenes in :mod:`parvo.scene`, and :func:`render`
+(:mod:`parvo.rendering`) to draw a scene.
 """
 
 from importlib import import_module
@@ -41,6 +49,23 @@ _LAZY = {
     "textureSize": "textures",
     "textureQueryLod": "textures",
     "textureEWA": "textures",
+    # The scene API: parvo.render(Scene([...], lights, Camera(...)), width, height)
+    "render": "rendering",
+    "Image": "rendering",
+    "Scene": "scene",
+    "Object": "scene",
+    "Camera": "scene",
+    "Mesh": "scene",
+    "BlinnPhong": "scene",
+    "Phong": "scene",
+    "Toon": "scene",
+    "Gooch": "scene",
+    "Unlit": "scene",
+    "Material": "shading",
+    "DirectionalLight": "shading",
+    "PointLight": "shading",
+    "SpotLight": "shading",
+    "AmbientLight": "shading",
 }
 
 __all__ = ["ParvoError", "ShapeError", "StateError", "ShaderError", "Framebuffer", "Program",

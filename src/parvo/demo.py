@@ -1,59 +1,26 @@
-"""The demo scene: a Blinn-Phong sphere above a textured floor that runs to the horizon.
+"""The demo scene, the lecture's showcase, made with the scene API.
 
-Everything here uses only the public API, with shaders written as NumPy functions, so it is
-also an example of how to write them.
+A textured floor runs to the horizon (a mip-mapped checkerboard, sampled with anisotropic
+filtering); on it stand two spheres of the same coarse mesh and the same material, lit by the
+same light, Gouraud-shaded on the left and Phong-shaded beside it, so the one difference is
+where the lighting runs: at the vertices, where the tight highlight falls between them and
+smears into a polygon, or at the fragments, where it is round; on the right a toon teapot with
+outlines. ``parvo demo`` renders it::
+
+    parvo demo -o demo.png --size 640x480
+
+The floor's material is a texture; everything else is a constant colour. The shaders are the
+built-in programs of :mod:`parvo.shading.programs`, drawn by :func:`parvo.render`.
 """
 
 import numpy as np
 
-from . import transforms as T
-from .framebuffer import Framebuffer
-from .pipeline import draw
-from .program import Program
-from .scene import plane, uv_sphere
-from .textures import Texture, texture
+from .rendering import render
+from .scene import BlinnPhong, Camera, Object, Scene, Toon, plane, teapot, uv_sphere
+from .shading import AmbientLight, PointLight
+from .textures import Texture
 
-__all__ = ["render_demo", "lit_vertex", "blinn_phong_fragment", "textured_fragment",
-           "checker_texture"]
-
-
-def lit_vertex(v, u):
-    """Object space to clip space; eye-space position and normal for lighting."""
-    p = np.c_[v.position, np.ones(len(v.position), np.float32)]
-    eye = p @ u.model_view.T
-    return {
-        "gl_Position": p @ (u.projection @ u.model_view).T,
-        "eye_pos": eye[:, :3],
-        "eye_normal": v.normal @ u.normal_matrix.T,
-        "uv": v.uv,
-    }
-
-
-def _normalize(a):
-    return a / np.maximum(np.linalg.norm(a, axis=-1, keepdims=True), 1e-12)
-
-
-def _blinn_phong(base, f, u):
-    # I = ka + kd max(n.l, 0) + ks max(n.h, 0)^shininess, in eye space (SPEC.md, Shading).
-    n = _normalize(f.eye_normal)
-    n = np.where(f.front_facing[:, None], n, -n)
-    l = _normalize(u.light_eye[None, :] - f.eye_pos)
-    v = _normalize(-f.eye_pos)
-    h = _normalize(l + v)
-    diffuse = np.maximum((n * l).sum(-1), 0.0)[:, None]
-    specular = np.maximum((n * h).sum(-1), 0.0)[:, None] ** u.shininess
-    rgb = base * (u.ambient + diffuse) + u.specular * specular * (diffuse > 0)
-    return np.c_[rgb, np.ones(len(rgb), np.float32)]
-
-
-def blinn_phong_fragment(f, u):
-    """Per-fragment Blinn-Phong with one point light, a uniform base colour."""
-    return _blinn_phong(u.color[None, :], f, u)
-
-
-def textured_fragment(f, u):
-    """The floor: a mip-mapped texture, sampled with anisotropic filtering, then lit."""
-    return _blinn_phong(texture(u.tex, f.uv)[:, :3], f, u)
+__all__ = ["render_demo", "demo_scene", "checker_texture"]
 
 
 def checker_texture(size=1024, checks=8):
@@ -65,30 +32,45 @@ def checker_texture(size=1024, checks=8):
     return np.where(odd[..., None] == 1, light, dark).astype(np.uint8)
 
 
-def render_demo(width=640, height=480):
-    """Render the demo scene; returns a :class:`Framebuffer`."""
-    fb = Framebuffer(width, height).clear(color=(0.62, 0.74, 0.88, 1.0))
-    view = T.look_at((0.0, 1.6, 4.5), (0.0, 0.7, 0.0), (0.0, 1.0, 0.0))
-    projection = T.perspective(45.0, width / height, 0.1, 200.0)
-    light_eye = (view @ np.array([4.0, 6.0, 5.0, 1.0], np.float32))[:3]
-    common = dict(projection=projection, light_eye=light_eye, ambient=0.12, specular=0.6)
+_FLOOR_TEXTURE = None
 
+
+def _floor_texture():
+    # Built once per process: the mip pyramid of a 1024² image is the demo's slowest setup.
+    global _FLOOR_TEXTURE
+    if _FLOOR_TEXTURE is None:
+        _FLOOR_TEXTURE = Texture(checker_texture(), mipmaps=True,
+                                 min_filter="linear_mipmap_linear", max_anisotropy=16)
+    return _FLOOR_TEXTURE
+
+
+def demo_scene(outline_width=2.0):
+    """The demo :class:`~parvo.scene.Scene`: floor, Gouraud and Phong spheres, toon teapot."""
     floor = plane(size=200.0)
-    model = T.identity()
-    mv = view @ model
-    floor_tex = Texture(checker_texture(), mipmaps=True, min_filter="linear_mipmap_linear",
-                        max_anisotropy=16)
     floor.uvs *= 12.5  # the 8 x 8 texture repeated: 100 squares across the 200-unit floor
-    draw(fb, Program(lit_vertex, textured_fragment), floor.attributes, floor.indices,
-         dict(common, model_view=mv, normal_matrix=T.normal_matrix(mv), tex=floor_tex,
-              shininess=16.0, specular=0.1),
-         depth_test="less", cull_face="back")
 
-    sphere = uv_sphere(64, 32)
-    model = T.translate(0.0, 1.0, 0.0)
-    mv = view @ model
-    draw(fb, Program(lit_vertex, blinn_phong_fragment), sphere.attributes, sphere.indices,
-         dict(common, model_view=mv, normal_matrix=T.normal_matrix(mv),
-              color=np.array([0.85, 0.25, 0.2], np.float32), shininess=48.0),
-         depth_test="less", cull_face="back")
-    return fb
+    # Coarse spheres and a tight highlight show where Gouraud and Phong shading differ.
+    sphere = uv_sphere(16, 8, radius=0.62)
+    red = dict(base_color=(0.8, 0.16, 0.12), specular=(0.9, 0.9, 0.9), shininess=90.0)
+
+    objects = [
+        Object(floor, BlinnPhong(base_color=_floor_texture(), specular=0.1, shininess=16.0),
+               name="floor"),
+        Object(sphere, BlinnPhong(**red), position=(-1.6, 0.62, 0.5), shading="gouraud",
+               name="gouraud sphere"),
+        Object(sphere, BlinnPhong(**red), position=(-0.15, 0.62, 0.5), shading="phong",
+               name="phong sphere"),
+        Object(teapot(8), Toon(base_color=(0.15, 0.5, 0.85), specular=(0.6, 0.6, 0.6),
+                               shininess=40.0, bands=3),
+               position=(1.65, 0.0, -0.6), rotation=(0.0, -30.0, 0.0), scale=0.4,
+               outline=dict(width=outline_width, color=(0.05, 0.05, 0.1)), name="toon teapot"),
+    ]
+    lights = [PointLight(position=(3.0, 6.0, 6.0)), AmbientLight(intensity=0.18)]
+    camera = Camera(eye=(0.0, 2.0, 6.0), target=(0.0, 0.55, 0.0), fov=40.0, far=200.0)
+    return Scene(objects, lights, camera, background=(0.62, 0.74, 0.88))
+
+
+def render_demo(width=640, height=480):
+    """Render the demo scene; returns a :class:`parvo.Image` (``to_array()``, ``save``)."""
+    # Outlines 2 pixels wide at 480 rows, in proportion at other sizes.
+    return render(demo_scene(outline_width=max(1.0, 2.0 * height / 480)), width, height)
