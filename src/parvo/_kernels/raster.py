@@ -267,6 +267,15 @@ def resolve_visibility(X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth,
                 r2 += dy2
 
 
+@njit(cache=True)
+def _quad_arrays(count):
+    """Offsets from per-tile quad counts, and the arrays for that many quads."""
+    offs = np.cumsum(count)
+    Q = offs[-1]
+    return (offs, np.empty(Q, np.int64), np.empty(Q, np.int32), np.empty(Q, np.int32),
+            np.empty(Q, np.uint8))
+
+
 @njit(cache=True, parallel=True)
 def visible_quads(vis, ntx, nty):
     """2x2 quads of the visibility buffer, one per (quad, triangle) pair.
@@ -279,12 +288,7 @@ def visible_quads(vis, ntx, nty):
     count = np.zeros(ntiles + 1, np.int64)
     for pass_ in range(2):
         if pass_ == 1:
-            offs = np.cumsum(count)
-            Q = offs[-1]
-            tri = np.empty(Q, np.int64)
-            qxs = np.empty(Q, np.int32)
-            qys = np.empty(Q, np.int32)
-            mask = np.empty(Q, np.uint8)
+            offs, tri, qxs, qys, mask = _quad_arrays(count)
         for tile in prange(ntiles):
             tx0 = (tile % ntx) * TILE
             ty0 = (tile // ntx) * TILE
@@ -335,12 +339,7 @@ def raster_quads(X, Y, bias, bbox, start, tris, ntx):
     count = np.zeros(ntiles + 1, np.int64)
     for pass_ in range(2):
         if pass_ == 1:
-            offs = np.cumsum(count)
-            Q = offs[-1]
-            tri = np.empty(Q, np.int64)
-            qxs = np.empty(Q, np.int32)
-            qys = np.empty(Q, np.int32)
-            mask = np.empty(Q, np.uint8)
+            offs, tri, qxs, qys, mask = _quad_arrays(count)
         for tile in prange(ntiles):
             tx0 = (tile % ntx) * TILE
             ty0 = (tile // ntx) * TILE
