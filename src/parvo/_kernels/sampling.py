@@ -56,7 +56,7 @@ def _texel(data, off, w, i, j, border):
     return data[k, 0], data[k, 1], data[k, 2], data[k, 3]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def sample_level(data, off, w, h, s, t, linear, ws, wt, border, weight, out):
     """Add ``weight`` x the NEAREST or LINEAR sample of one level at (s, t) to ``out``."""
     u = s * w
@@ -94,7 +94,7 @@ def sample_level(data, off, w, h, s, t, linear, ws, wt, border, weight, out):
                                       o3 + wgt * c3)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight, out):
     """Add weight x the sample at (s, t) with level of detail lam (§8.14.2, §8.14.3)."""
     min_code, mag_linear, wrap_s, wrap_t = codes[0], codes[1] == 1, codes[2], codes[3]
