@@ -20,6 +20,8 @@ ambient term only).
 
 import numpy as np
 
+from .._kernels.vector import dot_rows, normalize_rows
+
 from ..errors import ShapeError, StateError
 from .lights import DIRECTIONAL, SPOT, EyeLights
 
@@ -44,6 +46,11 @@ def normalize(v):
     same shape, float32
     """
     v = np.asarray(v, np.float32)
+    if v.ndim == 2 and v.shape[0] > 0:
+        # One compiled pass (parvo._kernels.vector), the same arithmetic as below.
+        out = np.empty(v.shape, np.float32)
+        normalize_rows(np.ascontiguousarray(v), out)
+        return out
     length = np.sqrt((v * v).sum(axis=-1, keepdims=True))
     ok = length > _TINY
     return np.where(ok, v / np.where(ok, length, 1.0), 0.0).astype(np.float32)
@@ -51,7 +58,13 @@ def normalize(v):
 
 def dot(a, b):
     """Row-wise dot product: ``(F, k), (F, k) -> (F,)`` (either may be one ``(k,)`` row)."""
-    return (np.asarray(a, np.float32) * np.asarray(b, np.float32)).sum(axis=-1)
+    a = np.asarray(a, np.float32)
+    b = np.asarray(b, np.float32)
+    if a.ndim == 2 and a.shape == b.shape and a.shape[0] > 0:
+        out = np.empty(a.shape[0], np.float32)
+        dot_rows(np.ascontiguousarray(a), np.ascontiguousarray(b), out)
+        return out
+    return (a * b).sum(axis=-1)
 
 
 def reflect(i, n):
