@@ -76,12 +76,15 @@ class Framebuffer:
         ``"uint8"``: (H, W, 4) uint8, each value round(c * 255) as GL converts to RGBA8;
         ``"float32"``: (H, W, 4) float32 in [0, 1].
         """
-        img = self.color[::-1]
         if dtype in ("uint8", np.uint8):
-            # In float64: 0.7f * 255 = 178.4999... must round to 178, as GL's conversion does.
-            return np.floor(img.astype(np.float64) * 255.0 + 0.5).astype(np.uint8)
+            from ._kernels.ops import to_unorm8
+
+            # round(c * 255) in float64: 0.7f * 255 = 178.4999... rounds to 178, as in GL.
+            out = np.empty(self.color.shape, np.uint8)
+            to_unorm8(self.color, out)
+            return out
         if dtype in ("float32", np.float32):
-            return img.copy()
+            return self.color[::-1].copy()
         raise ShapeError(f"dtype must be 'uint8' or 'float32', got {dtype!r}")
 
     def resolve(self, factor):

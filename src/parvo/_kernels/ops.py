@@ -4,6 +4,8 @@ The colour buffer holds values in [0, 1] like GL's normalized (UNORM) buffers: t
 colour is clamped before blending and the blended result is clamped again (§17.3.6).
 """
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -130,3 +132,17 @@ def fragment_ops(color, depth, qx, qy, qmask, q0, q1, rgba, kill, frag_z, depth_
             for c in range(4):
                 if cmask[c]:
                     color[y, x, c] = o[c]
+
+
+@njit(cache=True, parallel=True)
+def to_unorm8(color, out):
+    """out (H, W, 4) uint8, top row first = round(color * 255) of the window-oriented buffer.
+
+    floor(c * 255 + 1/2) in float64, as GL converts to RGBA8 (and as NumPy would).
+    """
+    H, W = color.shape[0], color.shape[1]
+    for y in prange(H):
+        for x in range(W):
+            for c in range(4):
+                out[H - 1 - y, x, c] = np.uint8(math.floor(np.float64(color[y, x, c]) * 255.0
+                                                           + 0.5))
