@@ -26,8 +26,8 @@ from .vertex import check_attributes, run_vertex_shader
 
 __all__ = ["draw", "DrawStats"]
 
-# Quads shaded per fragment-shader call: 64k fragments, so a shader's temporaries stay small.
-CHUNK_QUADS = 16384
+# Quads shaded per fragment-shader call: 32k fragments, so a shader's temporaries stay in cache.
+CHUNK_QUADS = 8192
 
 
 @dataclass
