@@ -5,10 +5,10 @@ missing, unless PARVO_REQUIRE_MESA=1, where they fail instead. Input validation 
 everywhere (it runs before any subprocess starts).
 """
 
-import os
-
 import numpy as np
 import pytest
+
+from conformance import require_mesa
 
 from parvo import mesa
 from parvo.errors import ParvoError, ShaderError, ShapeError, StateError
@@ -16,12 +16,7 @@ from parvo.errors import ParvoError, ShaderError, ShapeError, StateError
 
 @pytest.fixture(scope="module")
 def gl():
-    reason = mesa.why_unavailable()
-    if reason is not None:
-        if os.environ.get("PARVO_REQUIRE_MESA") == "1":
-            pytest.fail(f"PARVO_REQUIRE_MESA=1 but Mesa is unavailable: {reason}")
-        pytest.skip(f"Mesa EGL oracle unavailable: {reason}")
-    return mesa
+    return require_mesa()
 
 
 # A full-screen quad as two counter-clockwise triangles, and its texture coordinates.

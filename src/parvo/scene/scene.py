@@ -22,7 +22,7 @@ import numpy as np
 
 from .. import transforms as T
 from ..errors import ShapeError, StateError
-from ..shading.lights import LIGHT_KINDS, AmbientLight, DirectionalLight
+from ..shading.lights import AmbientLight, DirectionalLight, check_lights
 from ..shading.materials import Material, as_material
 from ..shading.outlines import mesh_edges
 from .camera import Camera
@@ -46,9 +46,6 @@ def default_lights():
     """The lights of a scene made with ``lights=None``: a white key light from the upper right
     front (a :class:`DirectionalLight` travelling along (-1, -2, -1)) and an ambient 0.1."""
     return [DirectionalLight(direction=(-1.0, -2.0, -1.0)), AmbientLight(intensity=0.1)]
-
-
-_LIGHT_CLASSES = tuple(LIGHT_KINDS.values())
 
 
 # ---------------------------------------------------------------------------------------------
@@ -426,14 +423,4 @@ class Scene:
 
 
 def _lights(lights):
-    if isinstance(lights, _LIGHT_CLASSES):
-        lights = [lights]
-    if isinstance(lights, (str, bytes, dict)) or not hasattr(lights, "__iter__"):
-        raise ShapeError("Scene: lights must be a sequence of DirectionalLight, PointLight, "
-                         f"SpotLight and AmbientLight, got {type(lights).__name__}")
-    lights = list(lights)
-    for i, lt in enumerate(lights):
-        if not isinstance(lt, _LIGHT_CLASSES):
-            raise ShapeError(f"Scene: lights[{i}] must be a DirectionalLight, PointLight, "
-                             f"SpotLight or AmbientLight, got {type(lt).__name__}")
-    return lights
+    return check_lights(lights, "Scene: ")

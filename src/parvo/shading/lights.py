@@ -282,6 +282,24 @@ class EyeLights:
         return len(self.kind)
 
 
+def check_lights(lights, owner=""):
+    """A light or a sequence of lights as a list; anything else is a clear ShapeError.
+
+    ``owner`` prefixes the messages (``"Scene: "``, say).
+    """
+    if isinstance(lights, _Light):
+        lights = [lights]
+    if isinstance(lights, (str, bytes, dict)) or not hasattr(lights, "__iter__"):
+        raise ShapeError(f"{owner}lights must be a light or a sequence of DirectionalLight, "
+                         f"PointLight, SpotLight and AmbientLight, got {type(lights).__name__}")
+    lights = list(lights)
+    for i, lt in enumerate(lights):
+        if not isinstance(lt, _Light):
+            raise ShapeError(f"{owner}lights[{i}] must be a DirectionalLight, PointLight, "
+                             f"SpotLight or AmbientLight, got {type(lt).__name__}")
+    return lights
+
+
 def pack_lights(lights, view):
     """Lights given in world space, as :class:`EyeLights` in the eye space of ``view``.
 
@@ -301,16 +319,7 @@ def pack_lights(lights, view):
     """
     if isinstance(lights, EyeLights):
         return lights
-    if isinstance(lights, _Light):
-        lights = [lights]
-    if isinstance(lights, (str, bytes, dict)) or not hasattr(lights, "__iter__"):
-        raise ShapeError("lights must be a light or a sequence of DirectionalLight, PointLight, "
-                         f"SpotLight and AmbientLight, got {type(lights).__name__}")
-    lights = list(lights)
-    for i, lt in enumerate(lights):
-        if not isinstance(lt, _Light):
-            raise ShapeError(f"lights[{i}] must be a DirectionalLight, PointLight, SpotLight or "
-                             f"AmbientLight, got {type(lt).__name__}")
+    lights = check_lights(lights)
     view = np.asarray(view)
     if view.shape != (4, 4) or view.dtype.kind not in "iuf" or not np.all(np.isfinite(view)):
         raise ShapeError(f"view must be a finite (4, 4) matrix, got shape {view.shape}")
