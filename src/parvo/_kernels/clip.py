@@ -10,7 +10,8 @@ INSIDE, NONFINITE, OUTSIDE, CROSSING = 0, 1, 2, 3
 
 @njit(cache=True, parallel=True)
 def outcodes(pos, g, w_eps):
-    """Bit k set: the vertex is outside clip plane k (w > eps, -w <= z <= w, |x|, |y| <= g w).
+    """Bit k set: the vertex is outside clip plane k (w > eps, -w <= z <= w, |x|, |y| <= g w),
+    in the order of the columns of ``parvo.clipping._plane_distances``.
 
     A vertex with a non-finite coordinate gets -1.
     """

@@ -6,7 +6,6 @@ follows eq. 14.9: b'_k = (b_k / w_k) / sum_j (b_j / w_j). Helper fragments (outs
 triangle) get the same formulas extrapolated, which is what gives them useful derivatives.
 """
 
-import numpy as np
 from numba import njit, prange
 
 from .raster import barycentrics, window_depth
