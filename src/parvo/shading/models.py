@@ -20,6 +20,7 @@ ambient term only).
 
 import numpy as np
 
+from .._kernels.lighting import lighting_rows, pow_rows
 from .._kernels.vector import dot_rows, normalize_rows
 
 from ..errors import ShapeError, StateError
@@ -83,8 +84,16 @@ def lambert(n, l):
 
 
 def _power(x, shininess):
-    # max(x, 0)^s; x^0 = 1, as the fixed-function pipeline has it.
-    return np.power(np.maximum(x, 0.0), np.asarray(shininess, np.float32)).astype(np.float32)
+    # max(x, 0)^s; x^0 = 1, as the fixed-function pipeline has it. Compiled: pow in float64
+    # rounded to float32, the same on every CPU (parvo._kernels.lighting).
+    x = np.asarray(x, np.float32)
+    s = np.asarray(shininess, np.float32)
+    shape = np.broadcast_shapes(x.shape, s.shape)
+    x = np.ascontiguousarray(np.broadcast_to(x, shape)).reshape(-1)
+    s = s.reshape(-1) if s.size == 1 else np.ascontiguousarray(np.broadcast_to(s, shape)).reshape(-1)
+    out = np.empty(x.shape, np.float32)
+    pow_rows(x, s, out)
+    return out.reshape(shape)
 
 
 def phong(n, l, v, shininess):
@@ -156,14 +165,6 @@ def each_light(lights, position):
         yield l, falloff, lights.color[i]
 
 
-def _view_vectors(position, local_viewer):
-    # GL_LIGHT_MODEL_LOCAL_VIEWER: towards the eye at the origin, or (0, 0, 1) for an eye at
-    # infinity (the right choice under an orthographic projection).
-    if local_viewer:
-        return normalize(-position)
-    return np.broadcast_to(np.array([0.0, 0.0, 1.0], np.float32), position.shape)
-
-
 def _specular_model(name):
     if name not in _SPECULAR:
         raise StateError(f"specular_model {name!r} is not accepted; use one of {SPECULAR_MODELS}")
@@ -193,22 +194,33 @@ def lighting(lights, position, normal, shininess=32.0, specular_model="blinn_pho
         ``sum_i c_i f_i [n . l_i > 0] spec_i``, to multiply by the specular colour.
     """
     _check_lights(lights)
-    spec_term = _specular_model(specular_model)
+    _specular_model(specular_model)
     p = _rows("position", position)
-    n = normalize(_rows("normal", normal))
+    n = _rows("normal", normal)
     if len(n) != len(p):
         raise ShapeError(f"position and normal must have the same rows, got {len(p)} and "
                          f"{len(n)}")
-    v = _view_vectors(p, local_viewer)
+    s = np.asarray(shininess, np.float32)
+    if s.ndim == 0:
+        s = s.reshape(1)
+    elif s.shape != (len(p),):
+        raise ShapeError(f"shininess must be a number or an ({len(p)},) array, got shape "
+                         f"{s.shape}")
     diffuse = np.empty(p.shape, np.float32)
-    diffuse[:] = lights.ambient
-    specular = np.zeros(p.shape, np.float32)
-    for l, falloff, color in each_light(lights, p):
-        n_dot_l = dot(n, l)
-        diffuse += (falloff * np.maximum(n_dot_l, 0.0))[:, None] * color
-        s = np.where(n_dot_l > 0, spec_term(n, l, v, shininess), 0.0)
-        specular += (falloff * s)[:, None] * color
+    specular = np.empty(p.shape, np.float32)
+    # One compiled pass over the points (parvo._kernels.lighting): normalize n, then for each
+    # light l, its falloff f, n . l and the specular term, summed as written above.
+    lighting_rows(np.ascontiguousarray(p), np.ascontiguousarray(n), *light_arrays(lights),
+                  np.ascontiguousarray(s), specular_model == "phong", bool(local_viewer),
+                  diffuse, specular)
     return diffuse, specular
+
+
+def light_arrays(lights):
+    """The arrays of an :class:`EyeLights` in the order the lighting kernels take them."""
+    return (lights.ambient, lights.kind, lights.position, lights.to_light,
+            lights.spot_direction, lights.color, lights.attenuation, lights.cos_cutoff,
+            lights.exponent)
 
 
 def shade(lights, position, normal, base_color=(0.8, 0.8, 0.8), specular=(0.5, 0.5, 0.5),
