@@ -112,6 +112,14 @@ def draw(framebuffer, program, attributes, indices=None, uniforms=None, *, depth
     ctx = (program, u, vout.layout, clipped, setup)
 
     if state.blend is None:
+        # A compiled fragment stage, when the program has one for these uniforms: the same
+        # result as the shaders below, in one pass over the visibility buffer.
+        stage = program.compiled(u, vout.layout) if program.compiled is not None else None
+        if stage is not None:
+            vis = resolve_visibility(setup, framebuffer.depth, state)
+            stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state)
+            stats.path = "visibility"
+            return stats
         saved_depth = framebuffer.depth.copy()
         vis = resolve_visibility(setup, framebuffer.depth, state)
         quads = visible_quads(vis, setup)

@@ -47,9 +47,12 @@ class Program:
         Gets a :class:`parvo.fragment.Fragments`; may call ``fragments.discard(mask)``.
     qualifiers : dict, optional
         Varying name -> ``"smooth"`` (default), ``"flat"`` or ``"noperspective"``.
+    compiled : callable ``(uniforms, varying_layout) -> stage or None``, optional
+        A compiled fragment stage for opaque draws, giving the same bits as ``fragment``
+        (see :mod:`parvo.shading.compiled`); the built-in programs have one.
     """
 
-    def __init__(self, vertex, fragment, qualifiers=None):
+    def __init__(self, vertex, fragment, qualifiers=None, compiled=None):
         if not callable(vertex):
             raise ShaderError(f"vertex must be a callable (attributes, uniforms), got {vertex!r}")
         if not callable(fragment):
@@ -65,6 +68,7 @@ class Program:
         self.vertex = vertex
         self.fragment = fragment
         self.qualifiers = qualifiers
+        self.compiled = compiled
 
     def qualifier(self, name):
         """The interpolation qualifier of varying ``name``."""

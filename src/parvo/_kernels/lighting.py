@@ -22,19 +22,19 @@ _ONE = np.float32(1.0)
 _TWO = np.float32(2.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def max0(x):
     """np.maximum(x, 0) for float32: NaN stays NaN."""
     return x if (x >= _ZERO or x != x) else _ZERO
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pow32(x, s):
     """max(x, 0)^s: float64 pow rounded to float32 (x^0 = 1)."""
     return np.float32(math.pow(np.float64(max0(x)), np.float64(s)))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def normalize3(x, y, z):
     """v / |v| as normalize_rows computes it; 0 for |v| <= 1e-30 or NaN."""
     s = x * x
@@ -46,7 +46,7 @@ def normalize3(x, y, z):
     return _ZERO, _ZERO, _ZERO
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dot3(ax, ay, az, bx, by, bz):
     s = ax * bx
     s += ay * by
@@ -54,7 +54,7 @@ def dot3(ax, ay, az, bx, by, bz):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def light_point(px, py, pz, nx, ny, nz, ambient, kind, position, to_light, spot_direction,
                 color, attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
                 out):
@@ -116,7 +116,7 @@ def light_point(px, py, pz, nx, ny, nz, ambient, kind, position, to_light, spot_
     out[3], out[4], out[5] = s0, s1, s2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lighting_rows(p, n, ambient, kind, position, to_light, spot_direction, color, attenuation,
                   cos_cutoff, exponent, shininess, phong_model, local_viewer, diffuse, specular):
     """:func:`light_point` for every row: p, n (F, 3) float32; shininess (1,) or (F,)."""
@@ -131,7 +131,7 @@ def lighting_rows(p, n, ambient, kind, position, to_light, spot_direction, color
             specular[f, c] = out[3 + c]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pow_rows(x, s, out):
     """out[i] = pow32(x[i], s[i]) (s (1,) or like x)."""
     per_row = s.shape[0] > 1

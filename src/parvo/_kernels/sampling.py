@@ -26,6 +26,9 @@ _COORD_LIMIT = 2.0 ** 40
 # quads (near a horizon, say) are spread over every thread instead of landing on one.
 BLOCK = 64
 LANES = 64
+# The per-sample functions allocate nothing, so they are compiled without Numba's reference
+# counting (_nrt=False): its atomic increments of every array argument on every call cost
+# more than the filtering itself.
 
 
 @njit(cache=True, inline="always")
@@ -35,6 +38,8 @@ def wrap(c, n, mode):
     Returns the texel index, or -1 for a texel that reads the border colour.
     """
     if mode == 0:  # repeat
+        if n & (n - 1) == 0:
+            return c & (n - 1)  # the same as c % n for a power of two, without a division
         return c % n
     if mode == 1:  # clamp_to_edge
         return min(max(c, 0), n - 1)
@@ -56,29 +61,36 @@ def _texel(data, off, w, i, j, border):
     return data[k, 0], data[k, 1], data[k, 2], data[k, 3]
 
 
-@njit(cache=True)
-def sample_level(data, off, w, h, s, t, linear, ws, wt, border, weight, out):
-    """Add ``weight`` x the NEAREST or LINEAR sample of one level at (s, t) to ``out``."""
+@njit(cache=True, _nrt=False)
+def filter_level(data, off, w, h, s, t, linear, ws, wt, border, weight, o0, o1, o2, o3):
+    """(o0, o1, o2, o3) + ``weight`` x the NEAREST or LINEAR sample of one level at (s, t).
+
+    The accumulators are added to texel by texel, in a fixed order.
+    """
     u = s * w
     v = t * h
-    # Accumulate in locals (registers), texel by texel in a fixed order.
-    o0, o1, o2, o3 = out[0], out[1], out[2], out[3]
     if not linear:
         # NEAREST: i = wrap(floor(u)).
         i = wrap(np.int64(math.floor(u)), w, ws)
         j = wrap(np.int64(math.floor(v)), h, wt)
         c0, c1, c2, c3 = _texel(data, off, w, i, j, border)
-        out[0], out[1], out[2], out[3] = (o0 + weight * c0, o1 + weight * c1,
-                                          o2 + weight * c2, o3 + weight * c3)
-        return
+        return o0 + weight * c0, o1 + weight * c1, o2 + weight * c2, o3 + weight * c3
     # LINEAR: i0 = floor(u - 1/2), alpha = frac(u - 1/2); bilinear blend of four texels.
     fu = math.floor(u - 0.5)
     fv = math.floor(v - 0.5)
     a = (u - 0.5) - fu
     b = (v - 0.5) - fv
     i0, j0 = np.int64(fu), np.int64(fv)
-    i1, j1 = wrap(i0 + 1, w, ws), wrap(j0 + 1, h, wt)
-    i0, j0 = wrap(i0, w, ws), wrap(j0, h, wt)
+    if ws == 0:  # repeat: (i0 + 1) mod w from i0 mod w, one division fewer
+        i0 = wrap(i0, w, 0)
+        i1 = i0 + 1 if i0 + 1 < w else 0
+    else:
+        i0, i1 = wrap(i0, w, ws), wrap(i0 + 1, w, ws)
+    if wt == 0:
+        j0 = wrap(j0, h, 0)
+        j1 = j0 + 1 if j0 + 1 < h else 0
+    else:
+        j0, j1 = wrap(j0, h, wt), wrap(j0 + 1, h, wt)
     wgt = weight * (1 - a) * (1 - b)
     c0, c1, c2, c3 = _texel(data, off, w, i0, j0, border)
     o0, o1, o2, o3 = o0 + wgt * c0, o1 + wgt * c1, o2 + wgt * c2, o3 + wgt * c3
@@ -90,44 +102,48 @@ def sample_level(data, off, w, h, s, t, linear, ws, wt, border, weight, out):
     o0, o1, o2, o3 = o0 + wgt * c0, o1 + wgt * c1, o2 + wgt * c2, o3 + wgt * c3
     wgt = weight * a * b
     c0, c1, c2, c3 = _texel(data, off, w, i1, j1, border)
-    out[0], out[1], out[2], out[3] = (o0 + wgt * c0, o1 + wgt * c1, o2 + wgt * c2,
-                                      o3 + wgt * c3)
+    return o0 + wgt * c0, o1 + wgt * c1, o2 + wgt * c2, o3 + wgt * c3
 
 
-@njit(cache=True)
-def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight, out):
-    """Add weight x the sample at (s, t) with level of detail lam (§8.14.2, §8.14.3)."""
+@njit(cache=True, _nrt=False)
+def sample_level(data, off, w, h, s, t, linear, ws, wt, border, weight, out):
+    """Add ``weight`` x the NEAREST or LINEAR sample of one level at (s, t) to ``out``."""
+    out[0], out[1], out[2], out[3] = filter_level(data, off, w, h, s, t, linear, ws, wt, border,
+                                                  weight, out[0], out[1], out[2], out[3])
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight, o0, o1, o2,
+                o3):
+    """(o0..o3) + weight x the sample at (s, t) with level of detail lam (§8.14.2, §8.14.3)."""
     min_code, mag_linear, wrap_s, wrap_t = codes[0], codes[1] == 1, codes[2], codes[3]
     if lam <= 0.0:
         # Magnification: mag_filter on the base level.
-        sample_level(data, offs[base], ws_[base], hs_[base], s, t, mag_linear, wrap_s, wrap_t,
-                     border, weight, out)
-        return
+        return filter_level(data, offs[base], ws_[base], hs_[base], s, t, mag_linear, wrap_s,
+                            wrap_t, border, weight, o0, o1, o2, o3)
     mip = min_code >> 1
     lin = (min_code & 1) == 1
-    if mip == 0:
-        sample_level(data, offs[base], ws_[base], hs_[base], s, t, lin, wrap_s, wrap_t,
-                     border, weight, out)
-    elif mip == 1:
+    d1 = base  # mip == 0: no mipmaps, the base level
+    f = 0.0
+    if mip == 1:
         # *_MIPMAP_NEAREST: d = base if lam <= 1/2, else base + ceil(lam + 1/2) - 1, <= q.
-        d = base
         if lam > 0.5:
-            d = min(base + np.int64(math.ceil(lam + 0.5)) - 1, q)
-        sample_level(data, offs[d], ws_[d], hs_[d], s, t, lin, wrap_s, wrap_t, border,
-                     weight, out)
-    else:
+            d1 = min(base + np.int64(math.ceil(lam + 0.5)) - 1, q)
+    elif mip == 2:
         # *_MIPMAP_LINEAR: blend levels floor(lam) and floor(lam) + 1 by frac(lam).
         if lam >= q - base:
-            sample_level(data, offs[q], ws_[q], hs_[q], s, t, lin, wrap_s, wrap_t, border,
-                         weight, out)
-            return
-        d1 = base + np.int64(math.floor(lam))
-        f = lam - math.floor(lam)
-        d2 = min(d1 + 1, q)
-        sample_level(data, offs[d1], ws_[d1], hs_[d1], s, t, lin, wrap_s, wrap_t, border,
-                     weight * (1 - f), out)
-        sample_level(data, offs[d2], ws_[d2], hs_[d2], s, t, lin, wrap_s, wrap_t, border,
-                     weight * f, out)
+            d1 = q
+        else:
+            d1 = base + np.int64(math.floor(lam))
+            f = lam - math.floor(lam)
+    if mip != 2 or d1 == q:
+        return filter_level(data, offs[d1], ws_[d1], hs_[d1], s, t, lin, wrap_s, wrap_t,
+                            border, weight, o0, o1, o2, o3)
+    d2 = min(d1 + 1, q)
+    o0, o1, o2, o3 = filter_level(data, offs[d1], ws_[d1], hs_[d1], s, t, lin, wrap_s, wrap_t,
+                                  border, weight * (1 - f), o0, o1, o2, o3)
+    return filter_level(data, offs[d2], ws_[d2], hs_[d2], s, t, lin, wrap_s, wrap_t, border,
+                        weight * f, o0, o1, o2, o3)
 
 
 @njit(cache=True, inline="always")
@@ -135,7 +151,7 @@ def _finite_coord(x):
     return min(max(x, -_COORD_LIMIT), _COORD_LIMIT)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def footprint_lod(dsdx, dtdx, dsdy, dtdy, w, h, max_aniso):
     """lambda_base, N and the major axis (ds, dt) of a pixel's footprint.
 
@@ -190,16 +206,15 @@ def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, gra
     nq = (F + 3) // 4
     nblk = (nq + BLOCK - 1) // BLOCK
     for lane in prange(LANES):
-        acc = np.zeros(4)
         for blk in range(lane, nblk, LANES):
             for g in range(blk * BLOCK, min(nq, (blk + 1) * BLOCK)):
                 _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode,
-                             grads, lods, bias, max_aniso, acc, out)
+                             grads, lods, bias, max_aniso, out)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,
-                 bias, max_aniso, acc, out):
+                 bias, max_aniso, out):
     F = st.shape[0]
     base, q = levels[0], levels[1]
     wb, hb = ws_[base], hs_[base]
@@ -212,12 +227,6 @@ def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mod
             st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1],
             st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1], wb, hb, max_aniso)
     for f in range(f0, f1):
-        s, t = st[f, 0], st[f, 1]
-        if not (math.isfinite(s) and math.isfinite(t)):
-            for c in range(4):
-                out[f, c] = 0.0
-            continue
-        s, t = _finite_coord(s), _finite_coord(t)
         if mode == 0:
             lam_b, n, ms, mt = lam_q, n_q, ms_q, mt_q
         elif mode == 1:
@@ -225,22 +234,34 @@ def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mod
                                              grads[f, 3], wb, hb, max_aniso)
         else:
             lam_b, n, ms, mt = lods[f], 1, 0.0, 0.0
-        lam = _final_lod(lam_b, bias[f], params)
-        acc[:] = 0.0
-        if n <= 1:
-            _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, 1.0, acc)
-        else:
-            # N samples spread evenly along the footprint's major axis, each filtered at
-            # lambda = log2(rho_max / N), which may be a magnification (lambda <= 0) when the
-            # major axis spans fewer than N texels: the N samples still cover the footprint.
-            for k in range(n):
-                o = (k + 0.5) / n - 0.5
-                # Clamped again: a huge footprint must not push floor() past int64.
-                _sample_lod(data, offs, ws_, hs_, base, q, codes, border,
-                            _finite_coord(s + o * ms), _finite_coord(t + o * mt), lam,
-                            1.0 / n, acc)
-        for c in range(4):
-            out[f, c] = acc[c]
+        out[f, 0], out[f, 1], out[f, 2], out[f, 3] = sample_fragment(
+            data, offs, ws_, hs_, base, q, codes, params, border, st[f, 0], st[f, 1], lam_b, n,
+            ms, mt, bias[f])
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def sample_fragment(data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n, ms,
+                    mt, bias):
+    """The sample (4 float64) at (s, t) for a footprint (lambda_base, N, major axis ms, mt) from
+    :func:`footprint_lod`, with the shader's ``bias``; (0, 0, 0, 0) for a non-finite (s, t)."""
+    o0, o1, o2, o3 = 0.0, 0.0, 0.0, 0.0
+    if not (math.isfinite(s) and math.isfinite(t)):
+        return o0, o1, o2, o3
+    s, t = _finite_coord(s), _finite_coord(t)
+    lam = _final_lod(lam_b, bias, params)
+    if n <= 1:
+        return _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, 1.0, o0, o1,
+                           o2, o3)
+    # N samples spread evenly along the footprint's major axis, each filtered at
+    # lambda = log2(rho_max / N), which may be a magnification (lambda <= 0) when the
+    # major axis spans fewer than N texels: the N samples still cover the footprint.
+    for k in range(n):
+        o = (k + 0.5) / n - 0.5
+        # Clamped again: a huge footprint must not push floor() past int64.
+        o0, o1, o2, o3 = _sample_lod(data, offs, ws_, hs_, base, q, codes, border,
+                                     _finite_coord(s + o * ms), _finite_coord(t + o * mt), lam,
+                                     1.0 / n, o0, o1, o2, o3)
+    return o0, o1, o2, o3
 
 
 @njit(cache=True, parallel=True)

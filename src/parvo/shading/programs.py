@@ -45,6 +45,7 @@ from ..errors import ShapeError, StateError
 from ..interpolation import dFdx, dFdy
 from ..program import Program
 from .lights import EyeLights, pack_lights
+from .compiled import phong_visible
 from .materials import as_material
 from .models import each_light, lighting, normalize, dot, blinn_phong, phong as phong_term
 
@@ -70,8 +71,8 @@ OPTIONS = {
 class ShadingProgram(Program):
     """A built-in :class:`parvo.Program`, with a name and its own docstring."""
 
-    def __init__(self, name, vertex, fragment, doc, qualifiers=None):
-        super().__init__(vertex, fragment, qualifiers)
+    def __init__(self, name, vertex, fragment, doc, qualifiers=None, compiled=None):
+        super().__init__(vertex, fragment, qualifiers, compiled)
         self.name = name
         self.__doc__ = doc
 
@@ -427,7 +428,8 @@ between vertices is missed or smeared.""")
 phong = ShadingProgram("phong", eye_vertex, phong_fragment, """Phong shading: the vertex
 processor only transforms (position to eye space, normal by the normal matrix); the normal is
 interpolated and renormalized, and lighting runs in the fragment processor (the lecture's
-Phong), so highlights inside large triangles appear where they should.""")
+Phong), so highlights inside large triangles appear where they should.""",
+                      compiled=phong_visible)
 
 toon = ShadingProgram("toon", eye_vertex, toon_fragment, """Toon (cel) shading: lighting in
 the fragment processor, each light's diffuse term quantised into ``toon_bands`` flat bands and

@@ -1,0 +1,122 @@
+"""The compiled fragment stages give the NumPy shaders' result bit for bit.
+
+Each case draws the same scene twice: with the built-in program (its compiled stage runs) and
+with a plain Program made of the same NumPy vertex and fragment shaders (no compiled stage).
+Colour and depth buffers, float32, must be identical, and so must the draw statistics.
+"""
+
+import numpy as np
+import pytest
+
+import parvo
+from parvo import transforms as T
+from parvo.scene import plane, torus, uv_sphere
+from parvo.shading import (AmbientLight, DirectionalLight, Material, PointLight, SpotLight,
+                           programs, uniforms)
+from parvo.shading.compiled import phong_visible
+
+
+def _texture(filter_="linear_mipmap_linear", wrap="repeat", aniso=1.0, size=(48, 40)):
+    rng = np.random.default_rng(11)
+    img = rng.integers(0, 256, size + (4,), dtype=np.uint8)
+    return parvo.Texture(img, mipmaps=True, min_filter=filter_, wrap_s=wrap, wrap_t=wrap,
+                         max_anisotropy=aniso)
+
+
+LIGHTS = {
+    "point": [PointLight(position=(3.0, 5.0, 4.0)), AmbientLight(intensity=0.15)],
+    "all kinds": [PointLight(position=(-2.0, 3.0, 2.0), color=(1.0, 0.8, 0.6),
+                             attenuation=(1.0, 0.2, 0.05)),
+                  DirectionalLight((-1.0, -2.0, -0.5), intensity=0.7),
+                  SpotLight(position=(0.0, 4.0, 1.0), direction=(0.0, -1.0, -0.3),
+                            cutoff_degrees=35.0, exponent=8.0),
+                  AmbientLight(color=(0.2, 0.2, 0.3))],
+    "none": [],
+}
+
+
+def _draw(program, material, lights, size=(70, 53), cull="back", options=None, ortho=False,
+          color_mask=(True, True, True, True)):
+    view = T.look_at((0.3, 1.4, 3.5), (0.0, 0.5, 0.0), (0.0, 1.0, 0.0))
+    proj = (T.ortho(-2.5, 2.5, -2.0, 2.0, 0.1, 20.0) if ortho
+            else T.perspective(55.0, size[0] / size[1], 0.1, 30.0))
+    fb = parvo.Framebuffer(*size).clear(color=(0.1, 0.2, 0.3, 0.5))
+    floor = plane(size=14.0)
+    floor.uvs = floor.uvs * 6
+    stats = []
+    for mesh, model, mat in ((floor, T.identity(), material),
+                             (uv_sphere(20, 10), T.translate(-0.6, 0.8, 0.0), material),
+                             (torus(0.5, 0.2, 24, 12), T.translate(0.9, 0.6, 0.3) @ T.rotate_x(60.0),
+                              Material(base_color=(0.2, 0.6, 0.3), specular=0.8,
+                                       shininess=12.0, emission=(0.05, 0.0, 0.0)))):
+        u = uniforms(view, proj, model, lights, mat, **(options or {}))
+        stats.append(parvo.draw(fb, program, mesh.attributes, mesh.indices, u,
+                                depth_test="less", cull_face=cull, color_mask=color_mask))
+    return fb, stats
+
+
+def _plain(program):
+    return parvo.Program(program.vertex, program.fragment, program.qualifiers)
+
+
+CASES = {
+    "textured, trilinear": dict(material=Material(base_color=_texture(), shininess=40.0)),
+    "textured, anisotropic, clamped": dict(material=Material(
+        base_color=_texture(aniso=8.0, wrap="clamp_to_edge"), specular=(0.9, 0.5, 0.2))),
+    "textured, nearest, mirrored, odd size": dict(material=Material(
+        base_color=_texture("nearest_mipmap_nearest", "mirrored_repeat", size=(37, 23)))),
+    "constant, phong model, all light kinds": dict(
+        material=Material(base_color=(0.7, 0.4, 0.9, 0.6), specular_model="phong"),
+        lights="all kinds"),
+    "no culling, one-sided": dict(material=Material(base_color=_texture()), cull=None,
+                                  options=dict(two_sided=False)),
+    "no culling, two-sided": dict(material=Material(base_color=(0.8, 0.8, 0.8)), cull=None),
+    "orthographic (infinite viewer)": dict(material=Material(base_color=_texture()),
+                                           ortho=True, lights="all kinds"),
+    "no lights": dict(material=Material(emission=(0.1, 0.2, 0.0)), lights="none"),
+    "colour mask": dict(material=Material(base_color=_texture()),
+                        color_mask=(True, False, True, False)),
+    "culling front faces": dict(material=Material(base_color=(0.5, 0.5, 0.9)), cull="front"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_compiled_phong_matches_the_numpy_shaders(name):
+    case = dict(CASES[name])
+    material = case.pop("material")
+    lights = LIGHTS[case.pop("lights", "point")]
+    fast, fast_stats = _draw(programs.phong, material, lights, **case)
+    slow, slow_stats = _draw(_plain(programs.phong), material, lights, **case)
+    assert np.array_equal(fast.color, slow.color), (
+        f"{np.count_nonzero(fast.color != slow.color)} colour values differ")
+    assert np.array_equal(fast.depth, slow.depth)
+    assert fast_stats == slow_stats
+    assert np.count_nonzero(fast.color != 0) > 0
+
+
+def test_the_compiled_stage_runs_for_the_built_in_phong_program():
+    fb, _ = _draw(programs.phong, Material(), LIGHTS["point"])
+    layout_uniforms = uniforms(T.identity(), T.perspective(50, 1, 0.1, 10), lights=[])
+    from parvo.vertex import VaryingLayout
+    layout = VaryingLayout((("eye_position", 0, 3, False), ("eye_normal", 3, 3, False)),
+                           np.zeros(6, np.int8))
+    assert phong_visible(layout_uniforms, layout) is not None
+
+
+def test_cases_it_does_not_cover_fall_back_to_the_numpy_shaders():
+    from parvo.vertex import VaryingLayout
+    layout = VaryingLayout((("eye_position", 0, 3, False), ("eye_normal", 3, 3, False),
+                            ("uv", 6, 2, False)), np.zeros(8, np.int8))
+    u = uniforms(T.identity(), T.perspective(50, 1, 0.1, 10), lights=[],
+                 material=Material(specular=_texture()))
+    assert phong_visible(u, layout) is None
+    flat_normal = VaryingLayout(layout.fields, np.array([0, 0, 0, 1, 1, 1, 0, 0], np.int8))
+    assert phong_visible(uniforms(T.identity(), T.perspective(50, 1, 0.1, 10)),
+                         flat_normal) is None
+
+
+def test_a_textured_specular_channel_still_renders_the_same_through_the_fallback():
+    material = Material(base_color=_texture(), specular=_texture("linear"))
+    fast, _ = _draw(programs.phong, material, LIGHTS["point"])
+    slow, _ = _draw(_plain(programs.phong), material, LIGHTS["point"])
+    assert np.array_equal(fast.color, slow.color)
