@@ -115,8 +115,14 @@ def user_program(textured):
     return parvo.Program(lit_vertex, textured_fragment if textured else blinn_phong_fragment)
 
 
+_FRAMEBUFFERS = {}
+
+
 def render_parvo(objects, size, program):
-    fb = parvo.Framebuffer(size, size).clear(color=(0.1, 0.1, 0.12, 1.0))
+    # One framebuffer per size, reused from frame to frame as llvmpipe reuses its FBO.
+    if size not in _FRAMEBUFFERS:
+        _FRAMEBUFFERS[size] = parvo.Framebuffer(size, size)
+    fb = _FRAMEBUFFERS[size].clear(color=(0.1, 0.1, 0.12, 1.0))
     for mesh, u in objects:
         parvo.draw(fb, program, mesh.attributes, mesh.indices, u, depth_test="less",
                    cull_face="back")

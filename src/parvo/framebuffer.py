@@ -62,12 +62,14 @@ class Framebuffer:
                 c = np.append(c, 1.0)
             if c.size != 4 or not np.all(np.isfinite(c)):
                 raise ShapeError(f"clear color must be 3 or 4 finite numbers, got {color!r}")
-            self.color[...] = np.clip(c, 0.0, 1.0)
+            from ._kernels.ops import fill_color
+
+            fill_color(self.color, np.clip(c, 0.0, 1.0).astype(np.float32))
         if depth is not None:
             d = float(depth)
             if not np.isfinite(d):
                 raise ShapeError(f"clear depth must be a finite number, got {depth!r}")
-            self.depth[...] = min(max(d, 0.0), 1.0)
+            self.depth.fill(min(max(d, 0.0), 1.0))
         return self
 
     def to_array(self, dtype="uint8"):

@@ -146,3 +146,13 @@ def to_unorm8(color, out):
             for c in range(4):
                 out[H - 1 - y, x, c] = np.uint8(math.floor(np.float64(color[y, x, c]) * 255.0
                                                            + 0.5))
+
+
+@njit(cache=True, parallel=True)
+def fill_color(color, value):
+    """color[y, x] = value (4,) at every pixel (glClear of the colour buffer)."""
+    H, W = color.shape[0], color.shape[1]
+    for y in prange(H):
+        for x in range(W):
+            for c in range(4):
+                color[y, x, c] = value[c]

@@ -16,6 +16,7 @@ SUBPIXEL_BITS = 8
 ONE = 1 << SUBPIXEL_BITS
 HALF = ONE >> 1
 TILE = 64  # tile edge in pixels; even, so 2x2 quads never straddle tiles
+LANES = 64  # parallel loops deal their tiles to this many lanes in turn
 
 
 @njit(cache=True, inline="always")
@@ -227,44 +228,54 @@ def resolve_visibility(X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth,
     outcome of GL's per-fragment operations when nothing blends or discards.
     """
     ntiles = start.shape[0] - 1
-    for tile in prange(ntiles):
-        tx0 = (tile % ntx) * TILE
-        ty0 = (tile // ntx) * TILE
-        for j in range(start[tile], start[tile + 1]):
-            t = tris[j]
-            x0 = max(bbox[t, 0], tx0)
-            x1 = min(bbox[t, 2], tx0 + TILE - 1)
-            y0 = max(bbox[t, 1], ty0)
-            y1 = min(bbox[t, 3], ty0 + TILE - 1)
-            if x0 > x1 or y0 > y1:
-                continue
-            ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]
-            px = x0 * ONE + HALF
-            py = y0 * ONE + HALF
-            r0 = _edge(bx, by, cx, cy, px, py)
-            r1 = _edge(cx, cy, ax, ay, px, py)
-            r2 = _edge(ax, ay, bx, by, px, py)
-            # Steps of the edge functions per pixel in x and y.
-            dx0, dy0 = -(cy - by) * ONE, (cx - bx) * ONE
-            dx1, dy1 = -(ay - cy) * ONE, (ax - cx) * ONE
-            dx2, dy2 = -(by - ay) * ONE, (bx - ax) * ONE
-            b0, b1, b2 = bias[t, 0], bias[t, 1], bias[t, 2]
-            for y in range(y0, y1 + 1):
-                e0, e1, e2 = r0, r1, r2
-                for x in range(x0, x1 + 1):
-                    if e0 - b0 >= 0 and e1 - b1 >= 0 and e2 - b2 >= 0:
-                        l0, l1, l2 = barycentrics(bary, t, x, y)
-                        z = window_depth(Z, t, l1, l2)
-                        if depth_func < 0 or depth_passes(depth_func, z, depth[y, x]):
-                            vis[y, x] = t
-                            if depth_mask and depth_func >= 0:
-                                depth[y, x] = z
-                    e0 += dx0
-                    e1 += dx1
-                    e2 += dx2
-                r0 += dy0
-                r1 += dy1
-                r2 += dy2
+    # Tiles dealt to LANES lanes in turn: each thread gets tiles from the whole image.
+    for lane in prange(LANES):
+        for tile in range(lane, ntiles, LANES):
+            _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
+                          depth_func, depth_mask)
+
+
+@njit(cache=True, _nrt=False)
+def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis, depth_func,
+                  depth_mask):
+    """resolve_visibility for one tile (no reference counting: it allocates nothing)."""
+    tx0 = (tile % ntx) * TILE
+    ty0 = (tile // ntx) * TILE
+    for j in range(start[tile], start[tile + 1]):
+        t = tris[j]
+        x0 = max(bbox[t, 0], tx0)
+        x1 = min(bbox[t, 2], tx0 + TILE - 1)
+        y0 = max(bbox[t, 1], ty0)
+        y1 = min(bbox[t, 3], ty0 + TILE - 1)
+        if x0 > x1 or y0 > y1:
+            continue
+        ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]
+        px = x0 * ONE + HALF
+        py = y0 * ONE + HALF
+        r0 = _edge(bx, by, cx, cy, px, py)
+        r1 = _edge(cx, cy, ax, ay, px, py)
+        r2 = _edge(ax, ay, bx, by, px, py)
+        # Steps of the edge functions per pixel in x and y.
+        dx0, dy0 = -(cy - by) * ONE, (cx - bx) * ONE
+        dx1, dy1 = -(ay - cy) * ONE, (ax - cx) * ONE
+        dx2, dy2 = -(by - ay) * ONE, (bx - ax) * ONE
+        b0, b1, b2 = bias[t, 0], bias[t, 1], bias[t, 2]
+        for y in range(y0, y1 + 1):
+            e0, e1, e2 = r0, r1, r2
+            for x in range(x0, x1 + 1):
+                if e0 - b0 >= 0 and e1 - b1 >= 0 and e2 - b2 >= 0:
+                    l0, l1, l2 = barycentrics(bary, t, x, y)
+                    z = window_depth(Z, t, l1, l2)
+                    if depth_func < 0 or depth_passes(depth_func, z, depth[y, x]):
+                        vis[y, x] = t
+                        if depth_mask and depth_func >= 0:
+                            depth[y, x] = z
+                e0 += dx0
+                e1 += dx1
+                e2 += dx2
+            r0 += dy0
+            r1 += dy1
+            r2 += dy2
 
 
 @njit(cache=True)

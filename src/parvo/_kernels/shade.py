@@ -47,6 +47,7 @@ def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tw
     for lane in prange(LANES):
         ids = np.empty(4, np.int64)
         st = np.empty((4, 2))
+        pw = np.empty((4, 3))
         light = np.empty(6, np.float32)
         nq = 0
         nf = 0
@@ -55,7 +56,7 @@ def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tw
                               tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
                               emission, ambient, kind, position, to_light, spot_direction, lcolor,
                               attenuation, cos_cutoff, exponent, shininess, phong_model,
-                              local_viewer, two_sided, color, cmask, ids, st, light)
+                              local_viewer, two_sided, color, cmask, ids, st, pw, light)
             nq += q
             nf += f
         counts[lane, 0] = nq
@@ -66,7 +67,7 @@ def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tw
 def _phong_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tws, ths,
                tlevels, tcodes, tparams, tborder, base_color, specular, emission, ambient, kind,
                position, to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent,
-               shininess, phong_model, local_viewer, two_sided, color, cmask, ids, st, light):
+               shininess, phong_model, local_viewer, two_sided, color, cmask, ids, st, pw, light):
     """One row of 2x2 blocks (serial, so that everything it calls can be inlined)."""
     H, W = vis.shape
     nbx = (W + 1) // 2
@@ -98,15 +99,19 @@ def _phong_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs,
                     bits |= 1 << m
             nq += 1
             v0, v1, v2 = vid[t, 0], vid[t, 1], vid[t, 2]
+            # Perspective-correct weights of the pixels needed: 0, 1, 2 for the level of
+            # detail when textured, and the covered ones (interpolate_quads' arithmetic).
+            for m in range(4):
+                if (textured and m < 3) or bits >> m & 1:
+                    l0, l1, l2 = barycentrics(bary, t, qx + (m & 1), qy + (m >> 1))
+                    p0, p1, p2 = l0 * IW[t, 0], l1 * IW[t, 1], l2 * IW[t, 2]
+                    s = p0 + p1 + p2
+                    pw[m, 0], pw[m, 1], pw[m, 2] = p0 / s, p1 / s, p2 / s
             if textured:
-                # Texture coordinates of pixels 0, 1, 2 (the level of detail) and of
-                # the covered ones, as sample_2d reads them: float64 of float32.
+                # Texture coordinates as sample_2d reads them: float64 of float32.
                 for m in range(4):
                     if m < 3 or bits >> m & 1:
-                        l0, l1, l2 = barycentrics(bary, t, qx + (m & 1), qy + (m >> 1))
-                        p0, p1, p2 = l0 * IW[t, 0], l1 * IW[t, 1], l2 * IW[t, 2]
-                        s = p0 + p1 + p2
-                        p0, p1, p2 = p0 / s, p1 / s, p2 / s
+                        p0, p1, p2 = pw[m, 0], pw[m, 1], pw[m, 2]
                         st[m, 0] = _smooth(var, v0, v1, v2, p0, p1, p2, cu)
                         st[m, 1] = _smooth(var, v0, v1, v2, p0, p1, p2, cu + 1)
                 lam_q, n_q, ms_q, mt_q = footprint_lod(
@@ -117,10 +122,7 @@ def _phong_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs,
                     continue
                 nf += 1
                 x, y = qx + (m & 1), qy + (m >> 1)
-                l0, l1, l2 = barycentrics(bary, t, x, y)
-                p0, p1, p2 = l0 * IW[t, 0], l1 * IW[t, 1], l2 * IW[t, 2]
-                s = p0 + p1 + p2
-                p0, p1, p2 = p0 / s, p1 / s, p2 / s
+                p0, p1, p2 = pw[m, 0], pw[m, 1], pw[m, 2]
                 px = _smooth(var, v0, v1, v2, p0, p1, p2, cp)
                 py = _smooth(var, v0, v1, v2, p0, p1, p2, cp + 1)
                 pz = _smooth(var, v0, v1, v2, p0, p1, p2, cp + 2)
