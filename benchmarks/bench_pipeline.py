@@ -11,9 +11,12 @@ read back to host memory; ratio = parvo / llvmpipe):
    built-in Phong program (parvo.shading.programs.phong, Blinn-Phong highlight).
 2. dense: the same with a 1024 x 512-quad sphere (1M triangles).
 3. fill: a 64 x 32-quad sphere at 2048 x 2048.
-4. scaling: frame time against triangle count and against pixel count (user shader).
-5. start-up: import parvo; first frame in a fresh process with a warm compile cache and with
-   a cold one; peak memory of a 4096^2 frame.
+4. scaling: frame time against triangle count and against pixel count (both paths).
+5. start-up: import parvo; first frame (each path) in a fresh process with a warm compile
+   cache and with a cold one; peak memory of a 4096^2 frame.
+
+With --write, the report replaces the top of the file; a section starting "## Where the time
+goes" (written by hand from benchmarks/profile_frame.py) is kept.
 """
 
 import argparse
@@ -74,9 +77,13 @@ def in_fresh_process(code, env=None):
 
 FIRST_FRAME = """
     import time; t0 = time.perf_counter()
-    from scenes import render_parvo, standard_scene, user_program
+    from scenes import builtin_uniforms, render_parvo, standard_scene, user_program
     objects = standard_scene(1024, textured=True)
-    render_parvo(objects, 1024, user_program(True))
+    if {builtin}:
+        from parvo.shading import programs
+        render_parvo(builtin_uniforms(objects), 1024, programs.phong)
+    else:
+        render_parvo(objects, 1024, user_program(True))
     print(time.perf_counter() - t0)
 """
 PEAK_MEMORY = """
@@ -106,21 +113,30 @@ def main():
         tri_counts.append((2048, 1024))
     tri_rows = []
     prog = user_program(True)
+    from parvo.shading import programs
+
     for seg, ring in tri_counts:
         objects = standard_scene(1024, seg, ring, textured=True)
+        b = builtin_uniforms(objects)
         n = sum(len(m.indices) for m, _ in objects)
-        tri_rows.append((n, timed(lambda: render_parvo(objects, 1024, prog), 3)))
+        tri_rows.append((n, timed(lambda: render_parvo(objects, 1024, prog), 3),
+                         timed(lambda: render_parvo(b, 1024, programs.phong), 3)))
     pix_rows = []
     sizes = [256, 512, 1024, 2048] + ([] if args.quick else [4096])
     for size in sizes:
         objects = standard_scene(size, 64, 32, textured=True)
-        pix_rows.append((size, timed(lambda: render_parvo(objects, size, prog), 3)))
+        b = builtin_uniforms(objects)
+        pix_rows.append((size, timed(lambda: render_parvo(objects, size, prog), 3),
+                         timed(lambda: render_parvo(b, size, programs.phong), 3)))
 
     t_import = float(in_fresh_process(
         "import time; t0 = time.perf_counter(); import parvo; print(time.perf_counter() - t0)"))
-    t_warm = float(in_fresh_process(FIRST_FRAME))
-    with tempfile.TemporaryDirectory() as cache:
-        t_cold = float(in_fresh_process(FIRST_FRAME, {"NUMBA_CACHE_DIR": cache}))
+    first = {}
+    for builtin in (False, True):
+        code = FIRST_FRAME.format(builtin=builtin)
+        first[builtin, "warm"] = float(in_fresh_process(code))
+        with tempfile.TemporaryDirectory() as cache:
+            first[builtin, "cold"] = float(in_fresh_process(code, {"NUMBA_CACHE_DIR": cache}))
     peak = float(in_fresh_process(PEAK_MEMORY))
 
     import numba
@@ -140,23 +156,32 @@ def main():
     ]
     for name, path, tp, tg in rows:
         lines.append(f"| {name} | {path} | {tp * 1e3:.1f} | {tg * 1e3:.1f} | {tp / tg:.2f} |")
-    lines += ["", "Frame time against triangle count (1024 x 1024, user shader, textured):", "",
-              "| triangles | ms |", "| ---: | ---: |"]
-    for n, t in tri_rows:
-        lines.append(f"| {n} | {t * 1e3:.1f} |")
-    lines += ["", "Frame time against pixel count (4k-triangle sphere, user shader, textured):",
-              "", "| size | ms | ns per pixel |", "| ---: | ---: | ---: |"]
-    for s, t in pix_rows:
-        lines.append(f"| {s} x {s} | {t * 1e3:.1f} | {t * 1e9 / s / s:.1f} |")
-    lines += ["", "| start-up | |", "| --- | ---: |",
-              f"| `import parvo` | {t_import:.2f} s |",
-              f"| first frame, fresh process, warm compile cache | {t_warm:.2f} s |",
-              f"| first frame ever (cold compile cache) | {t_cold:.1f} s |",
-              f"| peak memory of a 4096 x 4096 frame | {peak:.0f} MiB |", ""]
+    lines += ["", "Frame time against triangle count (1024 x 1024, textured):", "",
+              "| triangles | user NumPy shader ms | built-in Phong ms |", "| ---: | ---: | ---: |"]
+    for n, tu, tb in tri_rows:
+        lines.append(f"| {n} | {tu * 1e3:.1f} | {tb * 1e3:.1f} |")
+    lines += ["", "Frame time against pixel count (4k-triangle sphere, textured):", "",
+              "| size | user NumPy shader ms | ns per pixel | built-in Phong ms | ns per pixel |",
+              "| ---: | ---: | ---: | ---: | ---: |"]
+    for s, tu, tb in pix_rows:
+        lines.append(f"| {s} x {s} | {tu * 1e3:.1f} | {tu * 1e9 / s / s:.1f} | "
+                     f"{tb * 1e3:.1f} | {tb * 1e9 / s / s:.1f} |")
+    lines += ["", "| start-up | user NumPy shader | built-in Phong |", "| --- | ---: | ---: |",
+              f"| `import parvo` | {t_import:.2f} s | |",
+              f"| first frame, fresh process, warm compile cache | {first[False, 'warm']:.2f} s "
+              f"| {first[True, 'warm']:.2f} s |",
+              f"| first frame ever (cold compile cache) | {first[False, 'cold']:.1f} s "
+              f"| {first[True, 'cold']:.1f} s |",
+              f"| peak memory of a 4096 x 4096 frame | {peak:.0f} MiB | |", ""]
     text = "\n".join(lines)
     print(text)
     if args.write:
-        args.write.write_text(text)
+        kept = ""
+        if args.write.exists():
+            old = args.write.read_text()
+            if "## Where the time goes" in old:
+                kept = old[old.index("## Where the time goes"):]
+        args.write.write_text(text + ("\n" + kept if kept else ""))
 
 
 if __name__ == "__main__":

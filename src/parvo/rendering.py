@@ -177,8 +177,8 @@ def render(scene, width=640, height=480, *, camera=None, supersample=1):
         raise ShapeError(f"render: supersample must be an integer from 1 to {MAX_SUPERSAMPLE}, "
                          f"got {supersample!r}")
     k = int(supersample)
-    _check_size(f"width * supersample", width * k)
-    _check_size(f"height * supersample", height * k)
+    _check_size("width * supersample", width * k)
+    _check_size("height * supersample", height * k)
     if camera is not None and not isinstance(camera, Camera):
         raise ShapeError(f"render: camera must be a parvo.Camera, got {type(camera).__name__}")
     draws = scene.check()
