@@ -4,18 +4,21 @@ For an opaque draw, after visibility is resolved, one pass over the visibility b
 what the NumPy path does in several: form each 2x2 quad (as :func:`raster.visible_quads`),
 interpolate its varyings (as :func:`interp.interpolate_quads`), sample the base colour
 (:func:`sampling.sample_fragment`, the quad's level of detail from its lower-left pixel),
-light it (:func:`lighting.light_point`) and write the covered pixels (as
+light it (:func:`lighting.light_batch`) and write the covered pixels (as
 :func:`ops.write_visible`). Every step calls the same functions or repeats the same float32
 and float64 expressions as the NumPy path, so the two give the same bits; a test checks it.
 
-Only what a fragment needs is computed: texture coordinates at the three pixels the level of
-detail uses and at covered ones, positions and normals at covered ones.
+Work goes row of 2x2 blocks by row: the covered fragments of a row are gathered into
+structure-of-arrays buffers, then lit stage by stage over the whole row, so the square roots
+and divisions of many fragments overlap instead of waiting on each other. Only what a fragment
+needs is computed: texture coordinates at the three pixels the level of detail uses and at
+covered ones, positions and normals at covered ones.
 """
 
 import numpy as np
 from numba import njit, prange
 
-from .lighting import light_point, normalize3
+from .lighting import _normalize_into, light_batch
 from .ops import _clamp01
 from .raster import barycentrics
 from .sampling import footprint_lod, sample_fragment
@@ -23,6 +26,7 @@ from .sampling import footprint_lod, sample_fragment
 # Rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets rows from the
 # whole height of the image (the costly ones are rarely spread evenly).
 LANES = 64
+_ONE = np.float32(1.0)
 
 
 @njit(cache=True, inline="always")
@@ -44,31 +48,64 @@ def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tw
     """
     H, W = vis.shape
     nby = (H + 1) // 2
+    cap = 2 * W + 8  # a row of blocks holds at most 2 W covered fragments
     for lane in prange(LANES):
         ids = np.empty(4, np.int64)
         st = np.empty((4, 2))
         pw = np.empty((4, 3))
-        light = np.empty(6, np.float32)
+        P = np.empty((3, cap), np.float32)
+        Nn = np.empty((3, cap), np.float32)
+        B = np.empty((4, cap), np.float32)
+        SG = np.empty(cap, np.float32)
+        XY = np.empty((2, cap), np.int64)
+        D = np.empty((3, cap), np.float32)
+        S = np.empty((3, cap), np.float32)
+        T = np.empty((9, cap), np.float32)
         nq = 0
         nf = 0
         for by in range(lane, nby, LANES):
-            q, f = _phong_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs,
-                              tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
-                              emission, ambient, kind, position, to_light, spot_direction, lcolor,
-                              attenuation, cos_cutoff, exponent, shininess, phong_model,
-                              local_viewer, two_sided, color, cmask, ids, st, pw, light)
+            q, count = _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata,
+                                   toffs, tws, ths, tlevels, tcodes, tparams, tborder,
+                                   base_color, two_sided, ids, st, pw, P, Nn, B, SG, XY)
             nq += q
-            nf += f
+            nf += count
+            # phong_fragment: the facing normal, normalized and flipped for back faces...
+            _normalize_into(count, Nn, _ONE, Nn)
+            for i in range(count):
+                Nn[0, i] = SG[i] * Nn[0, i]
+                Nn[1, i] = SG[i] * Nn[1, i]
+                Nn[2, i] = SG[i] * Nn[2, i]
+            # ... then lighting() ...
+            light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
+                        lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                        local_viewer, D, S, T)
+            # ... emission + base * diffuse + specular * specular light, alpha from the base.
+            for i in range(count):
+                x, y = XY[0, i], XY[1, i]
+                r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
+                g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
+                b = (emission[2] + B[2, i] * D[2, i]) + specular[2] * S[2, i]
+                if cmask[0]:
+                    color[y, x, 0] = _clamp01(r)
+                if cmask[1]:
+                    color[y, x, 1] = _clamp01(g)
+                if cmask[2]:
+                    color[y, x, 2] = _clamp01(b)
+                if cmask[3]:
+                    color[y, x, 3] = _clamp01(B[3, i])
         counts[lane, 0] = nq
         counts[lane, 1] = nf
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
-def _phong_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tws, ths,
-               tlevels, tcodes, tparams, tborder, base_color, specular, emission, ambient, kind,
-               position, to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent,
-               shininess, phong_model, local_viewer, two_sided, color, cmask, ids, st, pw, light):
-    """One row of 2x2 blocks (serial, so that everything it calls can be inlined)."""
+@njit(cache=True, error_model="numpy")
+def _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tws, ths,
+                tlevels, tcodes, tparams, tborder, base_color, two_sided, ids, st, pw, P, Nn, B,
+                SG, XY):
+    """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
+    buffers (P position, Nn normal, B base colour, SG normal sign, XY pixel).
+
+    Returns (quads, fragments).
+    """
     H, W = vis.shape
     nbx = (W + 1) // 2
     cp, cn, cu = cols[0], cols[1], cols[2]
@@ -76,7 +113,7 @@ def _phong_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs,
     wb, hb = tws[base], ths[base]
     max_aniso = tparams[3] if tcodes[0] >= 2 else 1.0
     nq = 0
-    nf = 0
+    count = 0
     qy = 2 * by
     for bx in range(nbx):
         qx = 2 * bx
@@ -117,43 +154,25 @@ def _phong_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs,
                 lam_q, n_q, ms_q, mt_q = footprint_lod(
                     st[1, 0] - st[0, 0], st[1, 1] - st[0, 1], st[2, 0] - st[0, 0],
                     st[2, 1] - st[0, 1], wb, hb, max_aniso)
+            sign = -_ONE if (two_sided and not front[t]) else _ONE
             for m in range(k, 4):
                 if not bits >> m & 1:
                     continue
-                nf += 1
-                x, y = qx + (m & 1), qy + (m >> 1)
                 p0, p1, p2 = pw[m, 0], pw[m, 1], pw[m, 2]
-                px = _smooth(var, v0, v1, v2, p0, p1, p2, cp)
-                py = _smooth(var, v0, v1, v2, p0, p1, p2, cp + 1)
-                pz = _smooth(var, v0, v1, v2, p0, p1, p2, cp + 2)
-                nx = _smooth(var, v0, v1, v2, p0, p1, p2, cn)
-                ny = _smooth(var, v0, v1, v2, p0, p1, p2, cn + 1)
-                nz = _smooth(var, v0, v1, v2, p0, p1, p2, cn + 2)
+                for c in range(3):
+                    P[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cp + c)
+                    Nn[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cn + c)
                 if textured:
                     a0, a1, a2, a3 = sample_fragment(tdata, toffs, tws, ths, base, q, tcodes,
                                                      tparams, tborder, st[m, 0], st[m, 1],
                                                      lam_q, n_q, ms_q, mt_q, 0.0)
-                    b0, b1 = np.float32(a0), np.float32(a1)
-                    b2, b3 = np.float32(a2), np.float32(a3)
+                    B[0, count], B[1, count] = np.float32(a0), np.float32(a1)
+                    B[2, count], B[3, count] = np.float32(a2), np.float32(a3)
                 else:
-                    b0, b1, b2, b3 = (base_color[0], base_color[1], base_color[2],
-                                      base_color[3])
-                # phong_fragment: the facing normal, then lighting().
-                nx, ny, nz = normalize3(nx, ny, nz)
-                if two_sided and not front[t]:
-                    nx, ny, nz = -nx, -ny, -nz
-                light_point(px, py, pz, nx, ny, nz, ambient, kind, position, to_light,
-                            spot_direction, lcolor, attenuation, cos_cutoff, exponent,
-                            shininess, phong_model, local_viewer, light)
-                r = (emission[0] + b0 * light[0]) + specular[0] * light[3]
-                g = (emission[1] + b1 * light[1]) + specular[1] * light[4]
-                b = (emission[2] + b2 * light[2]) + specular[2] * light[5]
-                if cmask[0]:
-                    color[y, x, 0] = _clamp01(r)
-                if cmask[1]:
-                    color[y, x, 1] = _clamp01(g)
-                if cmask[2]:
-                    color[y, x, 2] = _clamp01(b)
-                if cmask[3]:
-                    color[y, x, 3] = _clamp01(b3)
-    return nq, nf
+                    for c in range(4):
+                        B[c, count] = base_color[c]
+                SG[count] = sign
+                XY[0, count] = qx + (m & 1)
+                XY[1, count] = qy + (m >> 1)
+                count += 1
+    return nq, count
