@@ -46,7 +46,8 @@ def _draw(program, material, lights, size=(70, 53), cull="back", options=None, o
     stats = []
     for mesh, model, mat in ((floor, T.identity(), material),
                              (uv_sphere(20, 10), T.translate(-0.6, 0.8, 0.0), material),
-                             (torus(0.5, 0.2, 24, 12), T.translate(0.9, 0.6, 0.3) @ T.rotate_x(60.0),
+                             (torus(0.5, 0.2, 24, 12),
+                              T.translate(0.9, 0.6, 0.3) @ T.rotate_x(60.0),
                               Material(base_color=(0.2, 0.6, 0.3), specular=0.8,
                                        shininess=12.0, emission=(0.05, 0.0, 0.0)))):
         u = uniforms(view, proj, model, lights, mat, **(options or {}))

@@ -146,6 +146,70 @@ def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight,
                         weight * f, o0, o1, o2, o3)
 
 
+# filter_level's body inlined where four of them run in one loop (only there: inlining it
+# everywhere makes compiling very slow). Never compiled on its own, so nothing to cache.
+_filter_level_inline = njit(_nrt=False, inline="always")(
+    getattr(filter_level, "py_func", filter_level))
+
+
+@njit(cache=True, _nrt=False)
+def filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc):
+    """acc[m] += weight x :func:`filter_level` at st[m] for the fragments m of a quad with
+    use[m]: four independent filters in one loop, so their chains of operations overlap."""
+    for m in range(4):
+        if use[m]:
+            acc[m, 0], acc[m, 1], acc[m, 2], acc[m, 3] = _filter_level_inline(
+                data, off, w, h, st[m, 0], st[m, 1], linear, ws, wt, border, weight, acc[m, 0],
+                acc[m, 1], acc[m, 2], acc[m, 3])
+
+
+@njit(cache=True, _nrt=False)
+def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias,
+                acc):
+    """:func:`sample_fragment` for the fragments m of a quad with use[m], all with the same
+    isotropic footprint (N = 1) and bias: acc (4, 4) float64 gets their samples.
+
+    The level of detail and the levels are chosen once, as :func:`_sample_lod` chooses them;
+    st is clamped in place; a non-finite coordinate gives (0, 0, 0, 0).
+    """
+    for m in range(4):
+        for c in range(4):
+            acc[m, c] = 0.0
+        if use[m]:
+            if math.isfinite(st[m, 0]) and math.isfinite(st[m, 1]):
+                st[m, 0], st[m, 1] = _finite_coord(st[m, 0]), _finite_coord(st[m, 1])
+            else:
+                use[m] = False
+    lam = _final_lod(lam_b, bias, params)
+    min_code, mag_linear, wrap_s, wrap_t = codes[0], codes[1] == 1, codes[2], codes[3]
+    if lam <= 0.0:
+        filter_level_quad(data, offs[base], ws_[base], hs_[base], st, use, mag_linear, wrap_s,
+                          wrap_t, border, 1.0, acc)
+        return
+    mip = min_code >> 1
+    lin = (min_code & 1) == 1
+    d1 = base
+    f = 0.0
+    if mip == 1:
+        if lam > 0.5:
+            d1 = min(base + np.int64(math.ceil(lam + 0.5)) - 1, q)
+    elif mip == 2:
+        if lam >= q - base:
+            d1 = q
+        else:
+            d1 = base + np.int64(math.floor(lam))
+            f = lam - math.floor(lam)
+    if mip != 2 or d1 == q:
+        filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, wrap_s, wrap_t,
+                          border, 1.0, acc)
+        return
+    d2 = min(d1 + 1, q)
+    filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, wrap_s, wrap_t, border,
+                      1.0 * (1 - f), acc)
+    filter_level_quad(data, offs[d2], ws_[d2], hs_[d2], st, use, lin, wrap_s, wrap_t, border,
+                      1.0 * f, acc)
+
+
 @njit(cache=True, inline="always")
 def _finite_coord(x):
     return min(max(x, -_COORD_LIMIT), _COORD_LIMIT)
@@ -206,15 +270,18 @@ def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, gra
     nq = (F + 3) // 4
     nblk = (nq + BLOCK - 1) // BLOCK
     for lane in prange(LANES):
+        qst = np.empty((4, 2))
+        use = np.empty(4, np.bool_)
+        acc = np.empty((4, 4))
         for blk in range(lane, nblk, LANES):
             for g in range(blk * BLOCK, min(nq, (blk + 1) * BLOCK)):
                 _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode,
-                             grads, lods, bias, max_aniso, out)
+                             grads, lods, bias, max_aniso, qst, use, acc, out)
 
 
 @njit(cache=True, _nrt=False)
 def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,
-                 bias, max_aniso, out):
+                 bias, max_aniso, qst, use, acc, out):
     F = st.shape[0]
     base, q = levels[0], levels[1]
     wb, hb = ws_[base], hs_[base]
@@ -226,6 +293,17 @@ def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mod
         lam_q, n_q, ms_q, mt_q = footprint_lod(
             st[f0 + 1, 0] - st[f0, 0], st[f0 + 1, 1] - st[f0, 1],
             st[f0 + 2, 0] - st[f0, 0], st[f0 + 2, 1] - st[f0, 1], wb, hb, max_aniso)
+        if n_q <= 1 and bias[f0] == bias[f0 + 1] == bias[f0 + 2] == bias[f0 + 3]:
+            # One isotropic footprint and bias for the whole quad: its four samples together.
+            for m in range(4):
+                qst[m, 0], qst[m, 1] = st[f0 + m, 0], st[f0 + m, 1]
+                use[m] = True
+            sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, qst, use, lam_q,
+                        bias[f0], acc)
+            for m in range(4):
+                for c in range(4):
+                    out[f0 + m, c] = acc[m, c]
+            return
     for f in range(f0, f1):
         if mode == 0:
             lam_b, n, ms, mt = lam_q, n_q, ms_q, mt_q

@@ -21,7 +21,7 @@ from numba import njit, prange
 from .lighting import _normalize_into, light_batch
 from .ops import _clamp01
 from .raster import barycentrics
-from .sampling import footprint_lod, sample_fragment
+from .sampling import footprint_lod, sample_fragment, sample_quad
 
 # Rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets rows from the
 # whole height of the image (the costly ones are rarely spread evenly).
@@ -53,6 +53,8 @@ def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tw
         ids = np.empty(4, np.int64)
         st = np.empty((4, 2))
         pw = np.empty((4, 3))
+        use = np.empty(4, np.bool_)
+        acc = np.empty((4, 4))
         P = np.empty((3, cap), np.float32)
         Nn = np.empty((3, cap), np.float32)
         B = np.empty((4, cap), np.float32)
@@ -66,7 +68,8 @@ def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tw
         for by in range(lane, nby, LANES):
             q, count = _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata,
                                    toffs, tws, ths, tlevels, tcodes, tparams, tborder,
-                                   base_color, two_sided, ids, st, pw, P, Nn, B, SG, XY)
+                                   base_color, two_sided, ids, st, pw, use, acc, P, Nn, B, SG,
+                                   XY)
             nq += q
             nf += count
             # phong_fragment: the facing normal, normalized and flipped for back faces...
@@ -99,8 +102,8 @@ def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tw
 
 @njit(cache=True, error_model="numpy")
 def _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tws, ths,
-                tlevels, tcodes, tparams, tborder, base_color, two_sided, ids, st, pw, P, Nn, B,
-                SG, XY):
+                tlevels, tcodes, tparams, tborder, base_color, two_sided, ids, st, pw, use, acc, P,
+                Nn, B, SG, XY):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
     buffers (P position, Nn normal, B base colour, SG normal sign, XY pixel).
 
@@ -154,6 +157,13 @@ def _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs
                 lam_q, n_q, ms_q, mt_q = footprint_lod(
                     st[1, 0] - st[0, 0], st[1, 1] - st[0, 1], st[2, 0] - st[0, 0],
                     st[2, 1] - st[0, 1], wb, hb, max_aniso)
+            quad_sampled = textured and n_q <= 1
+            if quad_sampled:
+                # One isotropic footprint for the quad: its covered fragments sampled together.
+                for m in range(4):
+                    use[m] = bits >> m & 1 == 1
+                sample_quad(tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, st, use,
+                            lam_q, 0.0, acc)
             sign = -_ONE if (two_sided and not front[t]) else _ONE
             for m in range(k, 4):
                 if not bits >> m & 1:
@@ -162,7 +172,10 @@ def _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs
                 for c in range(3):
                     P[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cp + c)
                     Nn[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cn + c)
-                if textured:
+                if quad_sampled:
+                    for c in range(4):
+                        B[c, count] = np.float32(acc[m, c])
+                elif textured:
                     a0, a1, a2, a3 = sample_fragment(tdata, toffs, tws, ths, base, q, tcodes,
                                                      tparams, tborder, st[m, 0], st[m, 1],
                                                      lam_q, n_q, ms_q, mt_q, 0.0)

@@ -90,7 +90,10 @@ def _power(x, shininess):
     s = np.asarray(shininess, np.float32)
     shape = np.broadcast_shapes(x.shape, s.shape)
     x = np.ascontiguousarray(np.broadcast_to(x, shape)).reshape(-1)
-    s = s.reshape(-1) if s.size == 1 else np.ascontiguousarray(np.broadcast_to(s, shape)).reshape(-1)
+    if s.size == 1:
+        s = s.reshape(-1)
+    else:
+        s = np.ascontiguousarray(np.broadcast_to(s, shape)).reshape(-1)
     out = np.empty(x.shape, np.float32)
     pow_rows(x, s, out)
     return out.reshape(shape)
