@@ -13,7 +13,7 @@ from parvo import transforms as T
 from parvo.scene import plane, torus, uv_sphere
 from parvo.shading import (AmbientLight, DirectionalLight, Material, PointLight, SpotLight,
                            programs, uniforms)
-from parvo.shading.compiled import phong_visible
+from parvo.shading.compiled import gouraud_visible, phong_visible, unlit_visible
 
 
 def _texture(filter_="linear_mipmap_linear", wrap="repeat", aniso=1.0, size=(48, 40)):
@@ -83,11 +83,26 @@ CASES = {
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_compiled_phong_matches_the_numpy_shaders(name):
-    case = dict(CASES[name])
+    _check_same(programs.phong, CASES[name])
+
+
+OTHER_CASES = ("textured, trilinear", "constant, phong model, all light kinds",
+               "no culling, one-sided", "no culling, two-sided", "colour mask",
+               "textured, nearest, mirrored, odd size")
+
+
+@pytest.mark.parametrize("program", ["gouraud", "flat", "unlit"])
+@pytest.mark.parametrize("name", OTHER_CASES)
+def test_compiled_gouraud_flat_and_unlit_match_the_numpy_shaders(program, name):
+    _check_same(getattr(programs, program), CASES[name])
+
+
+def _check_same(program, case):
+    case = dict(case)
     material = case.pop("material")
     lights = LIGHTS[case.pop("lights", "point")]
-    fast, fast_stats = _draw(programs.phong, material, lights, **case)
-    slow, slow_stats = _draw(_plain(programs.phong), material, lights, **case)
+    fast, fast_stats = _draw(program, material, lights, **case)
+    slow, slow_stats = _draw(_plain(program), material, lights, **case)
     assert np.array_equal(fast.color, slow.color), (
         f"{np.count_nonzero(fast.color != slow.color)} colour values differ")
     assert np.array_equal(fast.depth, slow.depth)
@@ -95,13 +110,21 @@ def test_compiled_phong_matches_the_numpy_shaders(name):
     assert np.count_nonzero(fast.color != 0) > 0
 
 
-def test_the_compiled_stage_runs_for_the_built_in_phong_program():
-    fb, _ = _draw(programs.phong, Material(), LIGHTS["point"])
-    layout_uniforms = uniforms(T.identity(), T.perspective(50, 1, 0.1, 10), lights=[])
+def test_the_built_in_programs_have_a_compiled_stage_for_their_own_varyings():
     from parvo.vertex import VaryingLayout
-    layout = VaryingLayout((("eye_position", 0, 3, False), ("eye_normal", 3, 3, False)),
-                           np.zeros(6, np.int8))
-    assert phong_visible(layout_uniforms, layout) is not None
+    u = uniforms(T.identity(), T.perspective(50, 1, 0.1, 10), lights=[])
+    eye = VaryingLayout((("eye_position", 0, 3, False), ("eye_normal", 3, 3, False)),
+                        np.zeros(6, np.int8))
+    assert phong_visible(u, eye) is not None
+    names = ("diffuse_light", "specular_light", "back_diffuse_light", "back_specular_light")
+    light = VaryingLayout(tuple((n, 3 * i, 3, False) for i, n in enumerate(names)),
+                          np.zeros(12, np.int8))
+    assert gouraud_visible(u, light) is not None
+    flat = VaryingLayout(light.fields, np.ones(12, np.int8))
+    assert gouraud_visible(u, flat) is not None
+    assert unlit_visible(u, VaryingLayout((), np.zeros(0, np.int8))) is not None
+    for program in (programs.phong, programs.gouraud, programs.flat, programs.unlit):
+        assert program.compiled is not None
 
 
 def test_cases_it_does_not_cover_fall_back_to_the_numpy_shaders():

@@ -27,6 +27,10 @@ from .sampling import footprint_lod, sample_fragment, sample_quad
 # whole height of the image (the costly ones are rarely spread evenly).
 LANES = 64
 _ONE = np.float32(1.0)
+# What the fragment stage computes (the built-in fragment shaders it stands for).
+PHONG = 0  # phong_fragment: lighting from the interpolated position and normal
+GOURAUD = 1  # gouraud_fragment: interpolated (or flat) light from the vertex processor
+UNLIT = 2  # unlit_fragment: base colour plus emission
 
 
 @njit(cache=True, inline="always")
@@ -36,15 +40,20 @@ def _smooth(var, v0, v1, v2, p0, p1, p2, c):
 
 
 @njit(cache=True, parallel=True)
-def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tws, ths, tlevels,
-                tcodes, tparams, tborder, base_color, specular, emission, ambient, kind,
-                position, to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent,
-                shininess, phong_model, local_viewer, two_sided, color, cmask, counts):
-    """Shade every visible pixel of ``vis`` (H, W) with the Phong program into ``color``.
+def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
+                  toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
+                  emission, ambient, kind, position, to_light, spot_direction, lcolor,
+                  attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
+                  two_sided, color, cmask, counts):
+    """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
+    shader ``program`` (PHONG, GOURAUD or UNLIT) would.
 
-    ``cols`` = (eye_position, eye_normal, uv) column starts in ``var``; the base colour is the
-    texture ``tdata...`` when ``textured``, else ``base_color`` (4,); ``specular``,
-    ``emission`` (3,) constants. ``counts`` (LANES, 2) gets the quads and fragments shaded.
+    ``cols`` (7,) column starts in ``var``: eye_position, eye_normal, uv, diffuse_light,
+    specular_light, back_diffuse_light, back_specular_light (those the program does not read
+    are ignored); ``flat``: the light varyings are flat (the provoking vertex ``prov[t]``).
+    The base colour is the texture ``tdata...`` when ``textured``, else ``base_color`` (4,);
+    ``specular``, ``emission`` (3,) constants. ``counts`` (LANES, 2) gets the quads and
+    fragments shaded.
     """
     H, W = vis.shape
     nby = (H + 1) // 2
@@ -66,28 +75,35 @@ def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tw
         nq = 0
         nf = 0
         for by in range(lane, nby, LANES):
-            q, count = _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata,
-                                   toffs, tws, ths, tlevels, tcodes, tparams, tborder,
-                                   base_color, two_sided, ids, st, pw, use, acc, P, Nn, B, SG,
-                                   XY)
+            q, count = _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat,
+                                   textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
+                                   tborder, base_color, two_sided, ids, st, pw, use, acc, P, Nn,
+                                   B, SG, XY, D, S)
             nq += q
             nf += count
-            # phong_fragment: the facing normal, normalized and flipped for back faces...
-            _normalize_into(count, Nn, _ONE, Nn)
-            for i in range(count):
-                Nn[0, i] = SG[i] * Nn[0, i]
-                Nn[1, i] = SG[i] * Nn[1, i]
-                Nn[2, i] = SG[i] * Nn[2, i]
-            # ... then lighting() ...
-            light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
-                        lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                        local_viewer, D, S, T)
-            # ... emission + base * diffuse + specular * specular light, alpha from the base.
+            if program == PHONG:
+                # phong_fragment: the facing normal, normalized and flipped for back faces...
+                _normalize_into(count, Nn, _ONE, Nn)
+                for i in range(count):
+                    Nn[0, i] = SG[i] * Nn[0, i]
+                    Nn[1, i] = SG[i] * Nn[1, i]
+                    Nn[2, i] = SG[i] * Nn[2, i]
+                # ... then lighting().
+                light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
+                            lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                            local_viewer, D, S, T)
+            # emission + base * diffuse + specular * specular light (unlit: base + emission),
+            # alpha from the base.
             for i in range(count):
                 x, y = XY[0, i], XY[1, i]
-                r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
-                g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
-                b = (emission[2] + B[2, i] * D[2, i]) + specular[2] * S[2, i]
+                if program == UNLIT:
+                    r = B[0, i] + emission[0]
+                    g = B[1, i] + emission[1]
+                    b = B[2, i] + emission[2]
+                else:
+                    r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
+                    g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
+                    b = (emission[2] + B[2, i] * D[2, i]) + specular[2] * S[2, i]
                 if cmask[0]:
                     color[y, x, 0] = _clamp01(r)
                 if cmask[1]:
@@ -101,11 +117,12 @@ def shade_phong(vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tw
 
 
 @njit(cache=True, error_model="numpy")
-def _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs, tws, ths,
-                tlevels, tcodes, tparams, tborder, base_color, two_sided, ids, st, pw, use, acc, P,
-                Nn, B, SG, XY):
+def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
+                toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, two_sided, ids,
+                st, pw, use, acc, P, Nn, B, SG, XY, D, S):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
-    buffers (P position, Nn normal, B base colour, SG normal sign, XY pixel).
+    buffers (B base colour, XY pixel; PHONG: P position, Nn normal, SG normal sign; GOURAUD:
+    D, S the light of the fragment's side).
 
     Returns (quads, fragments).
     """
@@ -138,7 +155,7 @@ def _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs
                 if ids[m] == t:
                     bits |= 1 << m
             nq += 1
-            v0, v1, v2 = vid[t, 0], vid[t, 1], vid[t, 2]
+            v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
             # Perspective-correct weights of the pixels needed: 0, 1, 2 for the level of
             # detail when textured, and the covered ones (interpolate_quads' arithmetic).
             for m in range(4):
@@ -169,9 +186,20 @@ def _gather_row(by, vis, IW, vid, bary, front, var, cols, textured, tdata, toffs
                 if not bits >> m & 1:
                     continue
                 p0, p1, p2 = pw[m, 0], pw[m, 1], pw[m, 2]
-                for c in range(3):
-                    P[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cp + c)
-                    Nn[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cn + c)
+                if program == PHONG:
+                    for c in range(3):
+                        P[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cp + c)
+                        Nn[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cn + c)
+                elif program == GOURAUD:
+                    # np.where(front_facing, front light, back light)
+                    cd, cs = (cols[3], cols[4]) if front[t] else (cols[5], cols[6])
+                    for c in range(3):
+                        if flat:
+                            D[c, count] = var[vp, cd + c]
+                            S[c, count] = var[vp, cs + c]
+                        else:
+                            D[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cd + c)
+                            S[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cs + c)
                 if quad_sampled:
                     for c in range(4):
                         B[c, count] = np.float32(acc[m, c])

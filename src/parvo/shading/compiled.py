@@ -6,19 +6,19 @@ compiled pass (interpolation, the fragment shader and the colour writes fused), 
 it does not cover the case, and the NumPy shaders run instead. The result is the same bit for
 bit either way (``tests/test_compiled.py`` checks it); only the speed differs.
 
-Covered: the ``phong`` program with either specular model, any lights, one- or two-sided
-lighting, local or infinite viewer, and a base colour that is a constant or a texture
-(specular and emission constant).
+Covered: the ``phong`` program (either specular model, any lights, one- or two-sided lighting,
+local or infinite viewer), ``gouraud``, ``flat`` and ``unlit``, each with a base colour that is
+a constant or a texture (specular and emission constant).
 """
 
 import numpy as np
 
-from .._kernels.shade import LANES, shade_phong
+from .._kernels.shade import GOURAUD, LANES, PHONG, UNLIT, shade_visible
 from ..textures import Texture
 from .materials import as_material
 from .models import light_arrays
 
-__all__ = ["phong_visible"]
+__all__ = ["phong_visible", "gouraud_visible", "unlit_visible"]
 
 _NO_TEXTURE = (np.zeros((1, 4), np.float32), np.zeros(1, np.int64), np.ones(1, np.int64),
                np.ones(1, np.int64), np.zeros(2, np.int64), np.zeros(4, np.int32),
@@ -26,14 +26,14 @@ _NO_TEXTURE = (np.zeros((1, 4), np.float32), np.zeros(1, np.int64), np.ones(1, n
 
 
 def _columns(layout, needs):
-    """Column starts of the named smooth varyings of the given widths, or None."""
+    """Column starts of the named varyings (name, width, interpolation code), or None."""
     fields = {name: (start, width) for name, start, width, _ in layout.fields}
     cols = []
-    for name, width in needs:
+    for name, width, mode in needs:
         if name not in fields or fields[name][1] != width:
             return None
         start = fields[name][0]
-        if np.any(layout.modes[start : start + width] != 0):
+        if np.any(layout.modes[start : start + width] != mode):
             return None
         cols.append(start)
     return cols
@@ -47,31 +47,65 @@ def _texture_arrays(tex):
             st.params(), tex.border())
 
 
-def phong_visible(u, layout):
-    """The compiled visibility-path stage of :data:`parvo.shading.programs.phong`, or None."""
+_LIGHT_FIELDS = ("diffuse_light", "specular_light", "back_diffuse_light",
+                 "back_specular_light")
+
+
+def _stage(program, u, layout):
+    """The compiled stage of a built-in fragment shader for these uniforms, or None."""
+    from .lights import pack_lights
     from .programs import _get, _lights
 
     m = as_material(u.get("material"))
-    lights = _lights(u)
+    # Only phong_fragment reads the lights (the others get their light from the vertices).
+    lights = _lights(u) if program == PHONG else pack_lights([], np.eye(4))
     if isinstance(m.specular, Texture) or isinstance(m.emission, Texture):
         return None
     textured = isinstance(m.base_color, Texture)
-    needs = [("eye_position", 3), ("eye_normal", 3)] + ([("uv", 2)] if textured else [])
-    cols = _columns(layout, needs)
+    uv = [("uv", 2, 0)] if textured else []
+    flat = False
+    if program == PHONG:
+        cols = _columns(layout, [("eye_position", 3, 0), ("eye_normal", 3, 0)] + uv)
+        cols = None if cols is None else cols[:2] + (cols[2:] or [0]) + [0] * 4
+    elif program == GOURAUD:
+        light_modes = {layout.modes[start] for name, start, _, _ in layout.fields
+                       if name in _LIGHT_FIELDS}
+        flat = light_modes == {1}
+        mode = 1 if flat else 0
+        cols = _columns(layout, uv + [(name, 3, mode) for name in _LIGHT_FIELDS])
+        cols = None if cols is None else [0, 0] + (cols[:1] if textured else [0]) + cols[-4:]
+    else:
+        cols = _columns(layout, uv)
+        cols = None if cols is None else [0, 0] + (cols or [0]) + [0] * 4
     if cols is None:
         return None
-    cols = np.array(cols + [0] * (3 - len(cols)), np.int64)
+    cols = np.array(cols, np.int64)
     tex = _texture_arrays(m.base_color) if textured else _NO_TEXTURE
     base = np.zeros(4, np.float32) if textured else m.base_color
-    args = (cols, textured, *tex, base, m.specular, m.emission, *light_arrays(lights),
+    args = (cols, flat, textured, *tex, base, m.specular, m.emission, *light_arrays(lights),
             np.float32(m.shininess), m.specular_model == "phong", bool(_get(u, "local_viewer")),
             bool(_get(u, "two_sided")))
 
     def stage(framebuffer, vis, setup, clipped, state):
         counts = np.zeros((LANES, 2), np.int64)
-        shade_phong(vis, setup.IW, setup.vid, setup.bary, setup.front, clipped.varyings,
-                    *args, framebuffer.color, state.color_mask, counts)
+        shade_visible(program, vis, setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
+                      clipped.varyings, *args, framebuffer.color, state.color_mask, counts)
         quads, fragments = counts.sum(axis=0)
         return int(quads), int(fragments)
 
     return stage
+
+
+def phong_visible(u, layout):
+    """The compiled visibility-path stage of :data:`parvo.shading.programs.phong`, or None."""
+    return _stage(PHONG, u, layout)
+
+
+def gouraud_visible(u, layout):
+    """The compiled stage of :data:`~parvo.shading.programs.gouraud` and ``flat``, or None."""
+    return _stage(GOURAUD, u, layout)
+
+
+def unlit_visible(u, layout):
+    """The compiled stage of :data:`parvo.shading.programs.unlit`, or None."""
+    return _stage(UNLIT, u, layout)

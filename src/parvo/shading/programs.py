@@ -45,7 +45,7 @@ from ..errors import ShapeError, StateError
 from ..interpolation import dFdx, dFdy
 from ..program import Program
 from .lights import EyeLights, pack_lights
-from .compiled import phong_visible
+from .compiled import gouraud_visible, phong_visible, unlit_visible
 from .materials import as_material
 from .models import each_light, lighting, normalize, dot, blinn_phong, phong as phong_term
 
@@ -403,7 +403,8 @@ _LIGHT_VARYINGS = ("diffuse_light", "specular_light", "back_diffuse_light",
                    "back_specular_light")
 
 unlit = ShadingProgram("unlit", unlit_vertex, unlit_fragment, """Unlit: the material's base
-colour (plus emission), textured or not. No lighting anywhere in the pipeline.""")
+colour (plus emission), textured or not. No lighting anywhere in the pipeline.""",
+                       compiled=unlit_visible)
 
 flat = ShadingProgram("flat", vertex_lighting, gouraud_fragment, """Flat shading, GL's way:
 lighting runs in the vertex processor, at every vertex with its own normal, and the ``flat``
@@ -411,7 +412,8 @@ qualifier gives the whole triangle the light of its provoking vertex (the last o
 default): one colour per face. The face's colour is therefore that of its last vertex, not of
 its plane; :data:`faceted` lights each face with its true plane normal instead. Textured
 material channels still vary across the face (they multiply the flat light per fragment).""",
-                      qualifiers={name: "flat" for name in _LIGHT_VARYINGS})
+                      qualifiers={name: "flat" for name in _LIGHT_VARYINGS},
+                      compiled=gouraud_visible)
 
 faceted = ShadingProgram("faceted", faceted_vertex, faceted_fragment, """Faceted shading:
 lighting runs in the fragment processor with the geometric face normal,
@@ -423,7 +425,7 @@ across it, since l and v do.""")
 gouraud = ShadingProgram("gouraud", vertex_lighting, gouraud_fragment, """Gouraud shading:
 lighting runs in the vertex processor (the lecture's Gouraud), and the light reflected at the
 vertices is interpolated across the triangle. Cheap, smooth, but a highlight that falls
-between vertices is missed or smeared.""")
+between vertices is missed or smeared.""", compiled=gouraud_visible)
 
 phong = ShadingProgram("phong", eye_vertex, phong_fragment, """Phong shading: the vertex
 processor only transforms (position to eye space, normal by the normal matrix); the normal is
