@@ -33,6 +33,8 @@ __version__ = "0.1.0"
 _LAZY = {
     "draw": "pipeline",
     "DrawStats": "pipeline",
+    "set_num_threads": "pipeline",
+    "get_num_threads": "pipeline",
     "dFdx": "interpolation",
     "dFdy": "interpolation",
     "dFdxFine": "interpolation",

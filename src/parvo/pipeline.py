@@ -24,7 +24,7 @@ from .rasterization import rasterize, resolve_visibility, setup_triangles, visib
 from .state import make_state
 from .vertex import check_attributes, run_vertex_shader
 
-__all__ = ["draw", "DrawStats"]
+__all__ = ["draw", "DrawStats", "set_num_threads", "get_num_threads"]
 
 # Quads shaded per fragment-shader call: 32k fragments, so a shader's temporaries stay in cache.
 CHUNK_QUADS = 8192
@@ -155,8 +155,55 @@ def _count(stats, quads, kill):
     stats.discarded = int((kill & covered).sum())
 
 
+def set_num_threads(n):
+    """Use ``n`` threads (1 to the number of cores Numba found): for the kernels, and for the
+    fragment shader, which is called on up to ``n`` chunks of quads at once.
+
+    Images do not depend on it: each pixel is computed the same way whichever thread does it.
+    """
+    import numba
+
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) \
+            or not 1 <= n <= numba.config.NUMBA_NUM_THREADS:
+        raise ParvoError(f"the number of threads must be an integer from 1 to "
+                         f"{numba.config.NUMBA_NUM_THREADS}, got {n!r}")
+    numba.set_num_threads(int(n))
+
+
+def get_num_threads():
+    """The number of threads parvo uses (see :func:`set_num_threads`)."""
+    import numba
+
+    return numba.get_num_threads()
+
+
+_POOL = {}
+
+
+def _shader_threads(chunks):
+    """How many chunks to shade at once: the thread count, if the kernels allow it.
+
+    Shaders run concurrently only under Numba's thread-safe layers (omp, tbb): the
+    kernels a shader calls are then launched from several threads at once.
+    """
+    import numba
+
+    n = min(numba.get_num_threads(), chunks)
+    if n <= 1:
+        return 1
+    try:
+        layer = numba.threading_layer()
+    except ValueError:  # no parallel kernel has run yet
+        return 1
+    return n if layer in ("omp", "tbb") else 1
+
+
 def _shade(ctx, quads, keep_z):
     """Interpolate and run the fragment shader over all quads, CHUNK_QUADS at a time.
+
+    Chunks are shaded on several threads at once (see :func:`set_num_threads`), as GL runs
+    fragment shader invocations in parallel and in no set order: a shader must not depend on
+    the order of its calls. NumPy and parvo's kernels release the GIL while they work.
 
     Returns rgba (F, 4) float32, window z (F,) float32 (or None) and the discard mask (F,).
     """
@@ -167,7 +214,8 @@ def _shade(ctx, quads, keep_z):
     z = np.empty(F, np.float32) if keep_z else None
     bits = (quads.mask[:, None] >> np.arange(4, dtype=np.uint8)) & 1
     helper_all = (bits == 0).reshape(-1)
-    for q0 in range(0, len(quads), CHUNK_QUADS):
+
+    def chunk(q0):
         q1 = min(q0 + CHUNK_QUADS, len(quads))
         values, coord = interpolate(setup, quads, q0, q1, clipped.varyings, layout.modes)
         tri = quads.tri[q0:q1]
@@ -183,4 +231,17 @@ def _shade(ctx, quads, keep_z):
         kill[4 * q0 : 4 * q1] = discarded
         if keep_z:
             z[4 * q0 : 4 * q1] = coord[:, 2]
+
+    starts = range(0, len(quads), CHUNK_QUADS)
+    threads = _shader_threads(len(starts))
+    if threads == 1:
+        for q0 in starts:
+            chunk(q0)
+    else:
+        from concurrent.futures import ThreadPoolExecutor
+
+        if threads not in _POOL:
+            _POOL[threads] = ThreadPoolExecutor(threads, thread_name_prefix="parvo-shader")
+        # list() waits for every chunk and re-raises the first shader error.
+        list(_POOL[threads].map(chunk, starts))
     return rgba, z, kill

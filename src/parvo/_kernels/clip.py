@@ -8,7 +8,7 @@ from numba import njit, prange
 INSIDE, NONFINITE, OUTSIDE, CROSSING = 0, 1, 2, 3
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def outcodes(pos, g, w_eps):
     """Bit k set: the vertex is outside clip plane k (w > eps, -w <= z <= w, |x|, |y| <= g w),
     in the order of the columns of ``parvo.clipping._plane_distances``.
@@ -42,7 +42,7 @@ def outcodes(pos, g, w_eps):
     return out
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def classify_triangles(codes, tris):
     """INSIDE, NONFINITE, OUTSIDE (all three vertices beyond one plane) or CROSSING."""
     T = tris.shape[0]

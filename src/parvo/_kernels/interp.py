@@ -11,7 +11,7 @@ from numba import njit, prange
 from .raster import barycentrics, window_depth
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def interpolate_quads(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, out_var,
                       out_coord):
     """Fill ``out_var`` (F, K) and ``out_coord`` (F, 4) for quads [q0, q1), F = 4 (q1 - q0).

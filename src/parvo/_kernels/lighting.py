@@ -116,7 +116,7 @@ def light_point(px, py, pz, nx, ny, nz, ambient, kind, position, to_light, spot_
     out[3], out[4], out[5] = s0, s1, s2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def lighting_rows(p, n, ambient, kind, position, to_light, spot_direction, color, attenuation,
                   cos_cutoff, exponent, shininess, phong_model, local_viewer, diffuse, specular):
     """:func:`light_point` for every row: p, n (F, 3) float32; shininess (1,) or (F,)."""
@@ -131,7 +131,7 @@ def lighting_rows(p, n, ambient, kind, position, to_light, spot_direction, color
             specular[f, c] = out[3 + c]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def pow_rows(x, s, out):
     """out[i] = pow32(x[i], s[i]) (s (1,) or like x)."""
     per_row = s.shape[0] > 1
@@ -154,7 +154,7 @@ def _normalize_into(count, src, sign, dst):
         dst[2, i] = z / length if ok else _ZERO
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, color,
                 attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S,
                 T):

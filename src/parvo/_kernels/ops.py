@@ -68,7 +68,7 @@ def _equation(code, s, d, fs, fd):
     return max(s, d)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def write_visible(color, qx, qy, qmask, q0, q1, rgba, cmask):
     """Opaque path: write each covered fragment's colour (pixels have one writer each)."""
     H, W = color.shape[0], color.shape[1]
@@ -134,7 +134,7 @@ def fragment_ops(color, depth, qx, qy, qmask, q0, q1, rgba, kill, frag_z, depth_
                     color[y, x, c] = o[c]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def to_unorm8(color, out):
     """out (H, W, 4) uint8, top row first = round(color * 255) of the window-oriented buffer.
 
@@ -148,7 +148,7 @@ def to_unorm8(color, out):
                                                            + 0.5))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def fill_color(color, value):
     """color[y, x] = value (4,) at every pixel (glClear of the colour buffer)."""
     H, W = color.shape[0], color.shape[1]

@@ -38,7 +38,7 @@ def _owns_edge(xa, ya, xb, yb):
     return dy < 0 or (dy == 0 and xb - xa > 0)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def window_coords(pos, vx, vy, vw, vh, zn, zf):
     """Perspective divide and viewport transform (§13.8) of every vertex, once.
 
@@ -66,7 +66,7 @@ def window_coords(pos, vx, vy, vw, vh, zn, zf):
     return xw, yw, zw, iw, X, Y
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1):
     """Triangle setup: facing, culling, bounding boxes, barycentric planes.
 
@@ -217,7 +217,7 @@ def depth_passes(func, z, stored):
     return False
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def resolve_visibility(X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth, vis,
                        depth_func, depth_mask):
     """Opaque draws: the winning triangle of every pixel, in primitive order.
@@ -287,7 +287,7 @@ def _quad_arrays(count):
             np.empty(Q, np.uint8))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def visible_quads(vis, ntx, nty):
     """2x2 quads of the visibility buffer, one per (quad, triangle) pair.
 
@@ -339,7 +339,7 @@ def visible_quads(vis, ntx, nty):
     return tri, qxs, qys, mask
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def raster_quads(X, Y, bias, bbox, start, tris, ntx):
     """All covered 2x2 quads of all triangles, in primitive order within each tile.
 

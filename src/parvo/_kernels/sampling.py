@@ -252,7 +252,7 @@ def _final_lod(lam_base, shader_bias, params):
     return min(max(lam, params[1]), params[2])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,
               bias, out):
     """Sample a 2D texture at every fragment.
@@ -342,7 +342,7 @@ def sample_fragment(data, offs, ws_, hs_, base, q, codes, params, border, s, t, 
     return o0, o1, o2, o3
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def query_lod(st, ws_, hs_, levels, codes, params, out):
     """textureQueryLod: (F, 2) = (level accessed relative to base, lambda' relative to base)."""
     F = st.shape[0]
@@ -370,7 +370,7 @@ def query_lod(st, ws_, hs_, levels, codes, params, out):
             out[f, 1] = lam_prime
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def texel_fetch(data, off, w, h, ij, out):
     """texelFetch: texel (i, j) of one level, no filtering or wrapping; outside: zeros."""
     for f in prange(ij.shape[0]):
@@ -438,7 +438,7 @@ def _ewa_level(data, off, w, h, ws, wt, border, s, t, ds0, dt0, ds1, dt1, weight
         sample_level(data, off, w, h, s, t, True, ws, wt, border, weight, out)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def sample_ewa(data, offs, ws_, hs_, levels, codes, border, st, max_ecc, out):
     """EWA filtering of every fragment (st in 2x2 quads; one footprint per quad).
 
@@ -506,7 +506,7 @@ def _ewa_quad(g, data, offs, ws_, hs_, levels, codes, border, st, max_ecc, acc, 
             out[f, c] = acc[c]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def footprint_stats(st, wb, hb, out):
     """Per quad: (lambda_base isotropic, rho_max / rho_min) for the debug views."""
     F = st.shape[0]

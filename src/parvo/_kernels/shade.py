@@ -39,7 +39,7 @@ def _smooth(var, v0, v1, v2, p0, p1, p2, c):
     return np.float32(p0 * var[v0, c] + p1 * var[v1, c] + p2 * var[v2, c])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
                   toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
                   emission, ambient, kind, position, to_light, spot_direction, lcolor,

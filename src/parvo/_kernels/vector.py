@@ -13,7 +13,7 @@ from numba import njit
 _TINY = np.float32(1e-30)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def normalize_rows(v, out):
     """out[i] = v[i] / |v[i]|, or 0 where |v[i]| <= 1e-30 (or is NaN)."""
     n, k = v.shape
@@ -30,7 +30,7 @@ def normalize_rows(v, out):
                 out[i, j] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def dot_rows(a, b, out):
     """out[i] = sum_j a[i, j] b[i, j], summed left to right in float32."""
     n, k = a.shape

@@ -1,0 +1,68 @@
+"""Threads: the kernels and the fragment shader's chunks run on parvo.set_num_threads(n)
+threads, and the image does not depend on n."""
+
+import numba
+import numpy as np
+import pytest
+
+import parvo
+from parvo.pipeline import CHUNK_QUADS
+
+
+def _scene(fragment, fb=None):
+    """A full-screen pair of triangles at 512 x 512: 65536 quads, several shader chunks."""
+    p = np.array([[-1, -1, 0.5, 1], [1, -1, 0.2, 1], [1, 1, 0.5, 1], [-1, 1, 0.8, 1]],
+                 np.float32)
+    uv = np.array([[0, 0], [3, 0], [3, 3], [0, 3]], np.float32)
+    tex = parvo.Texture(np.random.default_rng(5).integers(0, 256, (32, 32, 4), np.uint8),
+                        mipmaps=True, min_filter="linear_mipmap_linear")
+    prog = parvo.Program(lambda v, u: {"gl_Position": v.p, "uv": v.uv}, fragment)
+    fb = parvo.Framebuffer(512, 512).clear() if fb is None else fb
+    stats = parvo.draw(fb, prog, {"p": p, "uv": uv}, np.array([[0, 1, 2], [0, 2, 3]]),
+                       {"tex": tex}, depth_test="less")
+    return fb, stats
+
+
+def _textured(f, u):
+    c = parvo.texture(u.tex, f.uv)
+    return c * (0.5 + 0.5 * np.sin(f.frag_coord[:, :1] * 0.1))
+
+
+@pytest.fixture
+def threads():
+    before = parvo.get_num_threads()
+    yield
+    parvo.set_num_threads(before)
+
+
+def test_shading_in_chunks_on_several_threads_gives_the_one_thread_image(threads):
+    parvo.set_num_threads(1)
+    one, stats = _scene(_textured)
+    assert stats.quads > 4 * CHUNK_QUADS  # several chunks to share out
+    parvo.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    many, _ = _scene(_textured)
+    assert np.array_equal(one.color, many.color)
+    assert np.array_equal(one.depth, many.depth)
+
+
+def test_a_shader_error_in_one_chunk_propagates_and_draws_nothing(threads):
+    calls = []
+
+    def fails_late(f, u):
+        calls.append(len(f))
+        if len(calls) == 3:
+            raise RuntimeError("boom in chunk 3")
+        return np.ones((len(f), 4), np.float32)
+
+    fb = parvo.Framebuffer(512, 512).clear(color=(0.2, 0.4, 0.6, 1.0))
+    color, depth = fb.color.copy(), fb.depth.copy()
+    with pytest.raises(RuntimeError, match="boom in chunk 3"):
+        _scene(fails_late, fb)
+    assert len(calls) >= 3
+    assert np.array_equal(fb.color, color) and np.array_equal(fb.depth, depth)
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "2", 10**6])
+def test_bad_thread_counts_are_refused(bad):
+    with pytest.raises(parvo.ParvoError, match="number of threads"):
+        parvo.set_num_threads(bad)
