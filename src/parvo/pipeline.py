@@ -224,7 +224,7 @@ def _shade(ctx, quads, keep_z):
             frag_coord=coord,
             front_facing=np.repeat(setup.front[tri], 4),
             helper=helper_all[4 * q0 : 4 * q1],
-            primitive_id=np.repeat(clipped.source[tri], 4),
+            primitive_id=np.repeat(clipped.source[setup.src[tri]], 4),
         )
         out, discarded = run_fragment_shader(program, frags, u)
         rgba[4 * q0 : 4 * q1] = out

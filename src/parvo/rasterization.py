@@ -31,7 +31,8 @@ TILE = _k.TILE
 
 @dataclass
 class TriangleSetup:
-    """Per-triangle data from setup; arrays have one row per clipped triangle.
+    """Per-triangle data from setup; arrays have one row per triangle drawn (after culling and
+    dropping degenerate ones), in primitive order.
 
     X, Y : (T, 3) int64 fixed-point window coordinates, counter-clockwise.
     Z : (T, 3) float64 window depth. IW : (T, 3) float64 1 / w_clip.
@@ -41,6 +42,7 @@ class TriangleSetup:
     bbox : (T, 4) int32 inclusive pixel bounds (x0, y0, x1, y1) inside the scissor.
     bary : (T, 6) float64 barycentric planes from the unsnapped window coordinates.
     start, tris : tile bins (see ``bin_triangles``); ntx, nty: tiles across and up.
+    src : (T,) int64 each row's index among the clipped triangles.
     """
 
     X: np.ndarray
@@ -58,11 +60,12 @@ class TriangleSetup:
     tris: np.ndarray
     ntx: int
     nty: int
+    src: np.ndarray
 
     @property
     def n_drawn(self):
         """Triangles left after culling and degenerate ones."""
-        return int(np.count_nonzero(self.area))
+        return len(self.area)
 
 
 @dataclass
@@ -96,14 +99,14 @@ def setup_triangles(position, triangles, state, fb_size):
     sx1, sy1 = min(vx + vw, width), min(vy + vh, height)
     tris = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1, 3)
     per_vertex = _k.window_coords(position, float(vx), float(vy), float(vw), float(vh), zn, zf)
-    X, Y, Z, IW, vid, area, bias, front, bbox, bary = _k.setup_triangles(
+    X, Y, Z, IW, vid, area, bias, front, bbox, bary, src = _k.setup_triangles(
         *per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1,
     )
     ntx, nty = -(-width // TILE), -(-height // TILE)
     start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)
-    prov = tris[:, 2].copy()
+    prov = tris[src, 2]
     return TriangleSetup(X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, start,
-                         tile_tris, ntx, nty)
+                         tile_tris, ntx, nty, src)
 
 
 def resolve_visibility(setup, depth, state):

@@ -66,43 +66,60 @@ def window_coords(pos, vx, vy, vw, vh, zn, zf):
     return xw, yw, zw, iw, X, Y
 
 
+@njit(cache=True, inline="always")
+def _drawn(XV, YV, a, b, c, front_ccw, cull):
+    """Twice the signed fixed-point area of triangle (a, b, c), and whether it is drawn:
+    not degenerate, and not culled (§14.6.1; cull 1 back, 2 front, 3 front_and_back)."""
+    a2 = (XV[b] - XV[a]) * (YV[c] - YV[a]) - (XV[c] - XV[a]) * (YV[b] - YV[a])
+    if a2 == 0:
+        return a2, False
+    is_front = (a2 > 0) == front_ccw
+    culled = cull == 3 or (cull == 1 and not is_front) or (cull == 2 and is_front)
+    return a2, not culled
+
+
 @njit(cache=True, parallel=True, nogil=True)
 def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1):
     """Triangle setup: facing, culling, bounding boxes, barycentric planes.
 
-    Takes the per-vertex results of :func:`window_coords`.
+    Takes the per-vertex results of :func:`window_coords`. Only the triangles drawn (not
+    degenerate, not culled) get a row, in primitive order; ``src`` gives each one's index in
+    ``tris``.
 
     Returns X, Y (T, 3) int64 fixed-point window coordinates (ccw order), Z (T, 3) float64
     window depth, IW (T, 3) float64 1/w_clip, vid (T, 3) vertex ids in that order,
-    area (T,) int64 twice the fixed-point area (> 0; 0 marks a dropped triangle),
-    bias (T, 3) int64 fill-rule bias per edge, front (T,) bool, bbox (T, 4) int32 inclusive
-    pixel box (x0, y0, x1, y1) clamped to the scissor [sx0, sx1) x [sy0, sy1), and
-    bary (T, 6) float64 barycentric planes (see ``barycentrics``).
+    area (T,) int64 twice the fixed-point area (> 0), bias (T, 3) int64 fill-rule bias per
+    edge, front (T,) bool, bbox (T, 4) int32 inclusive pixel box (x0, y0, x1, y1) clamped to
+    the scissor [sx0, sx1) x [sy0, sy1) (empty: x0 > x1), bary (T, 6) float64 barycentric
+    planes (see ``barycentrics``) and src (T,) int64.
     """
-    T = tris.shape[0]
-    X = np.zeros((T, 3), np.int64)
-    Y = np.zeros((T, 3), np.int64)
-    Z = np.zeros((T, 3), np.float64)
-    IW = np.zeros((T, 3), np.float64)
-    vid = np.zeros((T, 3), np.int64)
-    area = np.zeros(T, np.int64)
-    bias = np.zeros((T, 3), np.int64)
-    front = np.zeros(T, np.bool_)
-    bbox = np.zeros((T, 4), np.int32)
-    bary = np.zeros((T, 6), np.float64)
-    for t in prange(T):
-        bbox[t, 0] = 1
-        bbox[t, 2] = 0
-        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-        a2 = (XV[b] - XV[a]) * (YV[c] - YV[a]) - (XV[c] - XV[a]) * (YV[b] - YV[a])
-        if a2 == 0:
+    N = tris.shape[0]
+    row = np.empty(N, np.int64)
+    for t in prange(N):
+        _, drawn = _drawn(XV, YV, tris[t, 0], tris[t, 1], tris[t, 2], front_ccw, cull)
+        row[t] = 1 if drawn else 0
+    row = np.cumsum(row)
+    T = row[-1] if N else 0
+    X = np.empty((T, 3), np.int64)
+    Y = np.empty((T, 3), np.int64)
+    Z = np.empty((T, 3), np.float64)
+    IW = np.empty((T, 3), np.float64)
+    vid = np.empty((T, 3), np.int64)
+    area = np.empty(T, np.int64)
+    bias = np.empty((T, 3), np.int64)
+    front = np.empty(T, np.bool_)
+    bbox = np.empty((T, 4), np.int32)
+    bary = np.empty((T, 6), np.float64)
+    src = np.empty(T, np.int64)
+    for n in prange(N):
+        a, b, c = tris[n, 0], tris[n, 1], tris[n, 2]
+        a2, drawn = _drawn(XV, YV, a, b, c, front_ccw, cull)
+        if not drawn:
             continue
+        t = row[n] - 1
+        src[t] = n
         ccw = a2 > 0
-        is_front = ccw == front_ccw
-        front[t] = is_front
-        # Face culling (§14.6.1): 1 back, 2 front, 3 front_and_back.
-        if cull == 3 or (cull == 1 and not is_front) or (cull == 2 and is_front):
-            continue
+        front[t] = ccw == front_ccw
         if not ccw:
             # Store every triangle ccw: swap vertices 1 and 2.
             a2 = -a2
@@ -148,7 +165,7 @@ def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1
         bbox[t, 1] = max(-((HALF - mny) // ONE), sy0)
         bbox[t, 2] = min((mxx - HALF) // ONE, sx1 - 1)
         bbox[t, 3] = min((mxy - HALF) // ONE, sy1 - 1)
-    return X, Y, Z, IW, vid, area, bias, front, bbox, bary
+    return X, Y, Z, IW, vid, area, bias, front, bbox, bary, src
 
 
 @njit(cache=True, inline="always")
