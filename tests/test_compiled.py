@@ -13,7 +13,7 @@ from parvo import transforms as T
 from parvo.scene import plane, torus, uv_sphere
 from parvo.shading import (AmbientLight, DirectionalLight, Material, PointLight, SpotLight,
                            programs, uniforms)
-from parvo.shading.compiled import gouraud_visible, phong_visible, unlit_visible
+from parvo.shading.compiled import gouraud_visible, phong_visible, toon_visible, unlit_visible
 
 
 def _texture(filter_="linear_mipmap_linear", wrap="repeat", aniso=1.0, size=(48, 40)):
@@ -91,10 +91,18 @@ OTHER_CASES = ("textured, trilinear", "constant, phong model, all light kinds",
                "textured, nearest, mirrored, odd size")
 
 
-@pytest.mark.parametrize("program", ["gouraud", "flat", "unlit"])
+@pytest.mark.parametrize("program", ["gouraud", "flat", "unlit", "toon"])
 @pytest.mark.parametrize("name", OTHER_CASES)
-def test_compiled_gouraud_flat_and_unlit_match_the_numpy_shaders(program, name):
+def test_the_other_compiled_programs_match_their_numpy_shaders(program, name):
     _check_same(getattr(programs, program), CASES[name])
+
+
+@pytest.mark.parametrize("options", [dict(toon_bands=5, toon_specular_threshold=0.3),
+                                     dict(toon_bands=2, toon_specular_threshold=0.9,
+                                          local_viewer=False)])
+def test_compiled_toon_matches_with_its_options(options):
+    _check_same(programs.toon, dict(material=Material(base_color=_texture(), shininess=20.0),
+                                    lights="all kinds", options=options))
 
 
 def _check_same(program, case):
@@ -123,7 +131,9 @@ def test_the_built_in_programs_have_a_compiled_stage_for_their_own_varyings():
     flat = VaryingLayout(light.fields, np.ones(12, np.int8))
     assert gouraud_visible(u, flat) is not None
     assert unlit_visible(u, VaryingLayout((), np.zeros(0, np.int8))) is not None
-    for program in (programs.phong, programs.gouraud, programs.flat, programs.unlit):
+    assert toon_visible(u, eye) is not None
+    for program in (programs.phong, programs.gouraud, programs.flat, programs.unlit,
+                    programs.toon):
         assert program.compiled is not None
 
 

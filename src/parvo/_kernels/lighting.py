@@ -154,6 +154,78 @@ def _normalize_into(count, src, sign, dst):
         dst[2, i] = z / length if ok else _ZERO
 
 
+@njit(cache=True, error_model="numpy")
+def _view_vectors(count, P, local_viewer, T):
+    """T[0:3] = normalize(-p) (local viewer) or (0, 0, 1)."""
+    if local_viewer:
+        _normalize_into(count, P, -_ONE, T[0:3])
+    else:
+        for i in range(count):
+            T[0, i], T[1, i], T[2, i] = _ZERO, _ZERO, _ONE
+
+
+@njit(cache=True, error_model="numpy")
+def _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
+                   cos_cutoff, exponent, T):
+    """Light li at points 0 .. count - 1: T[3:6] = l, T[6] = falloff (as each_light)."""
+    kc, kl, kq = attenuation[li, 0], attenuation[li, 1], attenuation[li, 2]
+    if kind[li] == 0:
+        for i in range(count):
+            T[3, i], T[4, i], T[5, i] = to_light[li, 0], to_light[li, 1], to_light[li, 2]
+            T[6, i] = _ONE
+        return
+    qx, qy, qz = position[li, 0], position[li, 1], position[li, 2]
+    for i in range(count):
+        tx, ty, tz = qx - P[0, i], qy - P[1, i], qz - P[2, i]
+        s = tx * tx
+        s += ty * ty
+        s += tz * tz
+        dist = np.float32(math.sqrt(s))  # also the length normalize3 divides by
+        ok = dist > _TINY
+        T[3, i] = tx / dist if ok else _ZERO
+        T[4, i] = ty / dist if ok else _ZERO
+        T[5, i] = tz / dist if ok else _ZERO
+        a = kc + kl * dist + kq * dist * dist
+        a = a if (a >= _TINY or a != a) else _TINY
+        T[6, i] = _ONE / a
+        T[7, i] = dist
+    if kind[li] == 2:
+        ax, ay, az = spot_direction[li, 0], spot_direction[li, 1], spot_direction[li, 2]
+        for i in range(count):
+            cos_axis = -dot3(T[3, i], T[4, i], T[5, i], ax, ay, az)
+            if cos_axis >= cos_cutoff[li]:
+                T[6, i] = T[6, i] * pow32(cos_axis, exponent[li])
+            else:
+                T[6, i] = T[6, i] * _ZERO
+    for i in range(count):
+        if not T[7, i] > _ZERO:
+            T[6, i] = _ZERO
+
+
+@njit(cache=True, error_model="numpy")
+def _specular_base(count, Nn, phong_model, T):
+    """T[7] = n . l; T[8] = what the specular power raises: r . v (Phong) or n . h (Blinn)."""
+    for i in range(count):
+        T[7, i] = dot3(Nn[0, i], Nn[1, i], Nn[2, i], T[3, i], T[4, i], T[5, i])
+        if phong_model:
+            # r = reflect(-l, n) = i - 2 (n . i) n with i = -l.
+            ix, iy, iz = -T[3, i], -T[4, i], -T[5, i]
+            t = _TWO * dot3(Nn[0, i], Nn[1, i], Nn[2, i], ix, iy, iz)
+            rx, ry, rz = ix - t * Nn[0, i], iy - t * Nn[1, i], iz - t * Nn[2, i]
+            T[8, i] = dot3(rx, ry, rz, T[0, i], T[1, i], T[2, i])
+        else:
+            hx, hy, hz = T[3, i] + T[0, i], T[4, i] + T[1, i], T[5, i] + T[2, i]
+            s = hx * hx
+            s += hy * hy
+            s += hz * hz
+            length = np.float32(math.sqrt(s))
+            ok = length > _TINY
+            hx = hx / length if ok else _ZERO
+            hy = hy / length if ok else _ZERO
+            hz = hz / length if ok else _ZERO
+            T[8, i] = dot3(Nn[0, i], Nn[1, i], Nn[2, i], hx, hy, hz)
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, color,
                 attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S,
@@ -166,76 +238,64 @@ def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
     place); D, S (3, cap) get the diffuse and specular light; T (9, cap) is scratch.
     """
     _normalize_into(count, Nn, _ONE, Nn)
-    if local_viewer:
-        _normalize_into(count, P, -_ONE, T[0:3])
-    else:
-        for i in range(count):
-            T[0, i], T[1, i], T[2, i] = _ZERO, _ZERO, _ONE
+    _view_vectors(count, P, local_viewer, T)
     for i in range(count):
         D[0, i], D[1, i], D[2, i] = ambient[0], ambient[1], ambient[2]
         S[0, i], S[1, i], S[2, i] = _ZERO, _ZERO, _ZERO
     for li in range(kind.shape[0]):
-        kc, kl, kq = attenuation[li, 0], attenuation[li, 1], attenuation[li, 2]
-        if kind[li] == 0:
-            for i in range(count):
-                T[3, i], T[4, i], T[5, i] = to_light[li, 0], to_light[li, 1], to_light[li, 2]
-                T[6, i] = _ONE
-        else:
-            qx, qy, qz = position[li, 0], position[li, 1], position[li, 2]
-            for i in range(count):
-                tx, ty, tz = qx - P[0, i], qy - P[1, i], qz - P[2, i]
-                s = tx * tx
-                s += ty * ty
-                s += tz * tz
-                dist = np.float32(math.sqrt(s))  # also the length normalize3 divides by
-                ok = dist > _TINY
-                T[3, i] = tx / dist if ok else _ZERO
-                T[4, i] = ty / dist if ok else _ZERO
-                T[5, i] = tz / dist if ok else _ZERO
-                a = kc + kl * dist + kq * dist * dist
-                a = a if (a >= _TINY or a != a) else _TINY
-                T[6, i] = _ONE / a
-                T[7, i] = dist
-            if kind[li] == 2:
-                ax, ay, az = (spot_direction[li, 0], spot_direction[li, 1],
-                              spot_direction[li, 2])
-                for i in range(count):
-                    cos_axis = -dot3(T[3, i], T[4, i], T[5, i], ax, ay, az)
-                    if cos_axis >= cos_cutoff[li]:
-                        T[6, i] = T[6, i] * pow32(cos_axis, exponent[li])
-                    else:
-                        T[6, i] = T[6, i] * _ZERO
-            for i in range(count):
-                if not T[7, i] > _ZERO:
-                    T[6, i] = _ZERO
+        _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
+                       cos_cutoff, exponent, T)
+        _specular_base(count, Nn, phong_model, T)
         cr, cg, cb = color[li, 0], color[li, 1], color[li, 2]
         for i in range(count):
-            n_dot_l = dot3(Nn[0, i], Nn[1, i], Nn[2, i], T[3, i], T[4, i], T[5, i])
-            k = T[6, i] * max0(n_dot_l)
+            k = T[6, i] * max0(T[7, i])
             D[0, i] += k * cr
             D[1, i] += k * cg
             D[2, i] += k * cb
-            T[7, i] = n_dot_l
-            # The base of the specular power (used only where n . l > 0).
-            if phong_model:
-                ix, iy, iz = -T[3, i], -T[4, i], -T[5, i]
-                t = _TWO * dot3(Nn[0, i], Nn[1, i], Nn[2, i], ix, iy, iz)
-                rx, ry, rz = ix - t * Nn[0, i], iy - t * Nn[1, i], iz - t * Nn[2, i]
-                T[8, i] = dot3(rx, ry, rz, T[0, i], T[1, i], T[2, i])
-            else:
-                hx, hy, hz = T[3, i] + T[0, i], T[4, i] + T[1, i], T[5, i] + T[2, i]
-                s = hx * hx
-                s += hy * hy
-                s += hz * hz
-                length = np.float32(math.sqrt(s))
-                ok = length > _TINY
-                hx = hx / length if ok else _ZERO
-                hy = hy / length if ok else _ZERO
-                hz = hz / length if ok else _ZERO
-                T[8, i] = dot3(Nn[0, i], Nn[1, i], Nn[2, i], hx, hy, hz)
-        for i in range(count):
             spec = pow32(T[8, i], shininess) if T[7, i] > _ZERO else _ZERO
             k = T[6, i] * spec
+            S[0, i] += k * cr
+            S[1, i] += k * cg
+            S[2, i] += k * cb
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, color,
+               attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
+               threshold, D, S, T):
+    """toon_fragment's light for points 0 .. count - 1 (Nn: the facing normal, unit length).
+
+    Each light's falloff x max(n . l, 0) quantised to min(floor(d B), B - 1) / (B - 1) in D;
+    S gets the light's colour where n . l > 0 and falloff x specular > ``threshold``
+    (float32). Operations in float32 as the NumPy shader's.
+    """
+    _view_vectors(count, P, local_viewer, T)
+    top = np.float32(bands - 1)
+    fb = np.float32(bands)
+    for i in range(count):
+        D[0, i], D[1, i], D[2, i] = ambient[0], ambient[1], ambient[2]
+        S[0, i], S[1, i], S[2, i] = _ZERO, _ZERO, _ZERO
+    for li in range(kind.shape[0]):
+        _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
+                       cos_cutoff, exponent, T)
+        _specular_base(count, Nn, phong_model, T)
+        cr, cg, cb = color[li, 0], color[li, 1], color[li, 2]
+        for i in range(count):
+            x = (T[6, i] * max0(T[7, i])) * fb
+            if x != x:
+                band = x  # NaN stays NaN through floor and minimum
+            elif x >= top:
+                band = top  # also +inf
+            else:
+                band = np.float32(math.floor(x))  # -inf cannot occur: x >= 0 or NaN
+            band = band / top
+            D[0, i] += band * cr
+            D[1, i] += band * cg
+            D[2, i] += band * cb
+            on = False
+            if T[7, i] > _ZERO:
+                on = T[6, i] * pow32(T[8, i], shininess) > threshold
+            k = _ONE if on else _ZERO
             S[0, i] += k * cr
             S[1, i] += k * cg
             S[2, i] += k * cb

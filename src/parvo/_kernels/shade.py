@@ -18,7 +18,7 @@ covered ones, positions and normals at covered ones.
 import numpy as np
 from numba import njit, prange
 
-from .lighting import _normalize_into, light_batch
+from .lighting import _normalize_into, light_batch, toon_batch
 from .ops import _clamp01
 from .raster import barycentrics
 from .sampling import footprint_lod, sample_fragment, sample_quad
@@ -31,6 +31,7 @@ _ONE = np.float32(1.0)
 PHONG = 0  # phong_fragment: lighting from the interpolated position and normal
 GOURAUD = 1  # gouraud_fragment: interpolated (or flat) light from the vertex processor
 UNLIT = 2  # unlit_fragment: base colour plus emission
+TOON = 3  # toon_fragment: banded diffuse light, hard-edged highlight
 
 
 @njit(cache=True, inline="always")
@@ -44,9 +45,10 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
                   toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
                   emission, ambient, kind, position, to_light, spot_direction, lcolor,
                   attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
-                  two_sided, color, cmask, counts):
+                  two_sided, bands, threshold, color, cmask, counts):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
-    shader ``program`` (PHONG, GOURAUD or UNLIT) would.
+    shader ``program`` (PHONG, GOURAUD, UNLIT or TOON, with its ``bands`` and float32
+    specular ``threshold``) would.
 
     ``cols`` (7,) column starts in ``var``: eye_position, eye_normal, uv, diffuse_light,
     specular_light, back_diffuse_light, back_specular_light (those the program does not read
@@ -81,17 +83,23 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
                                    B, SG, XY, D, S)
             nq += q
             nf += count
-            if program == PHONG:
-                # phong_fragment: the facing normal, normalized and flipped for back faces...
+            if program == PHONG or program == TOON:
+                # The facing normal, normalized and flipped for back faces...
                 _normalize_into(count, Nn, _ONE, Nn)
                 for i in range(count):
                     Nn[0, i] = SG[i] * Nn[0, i]
                     Nn[1, i] = SG[i] * Nn[1, i]
                     Nn[2, i] = SG[i] * Nn[2, i]
-                # ... then lighting().
+            if program == PHONG:
+                # ... then lighting() ...
                 light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
                             lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
                             local_viewer, D, S, T)
+            elif program == TOON:
+                # ... or toon_fragment's bands and highlight.
+                toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
+                           lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                           local_viewer, bands, threshold, D, S, T)
             # emission + base * diffuse + specular * specular light (unlit: base + emission),
             # alpha from the base.
             for i in range(count):
@@ -186,7 +194,7 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
                 if not bits >> m & 1:
                     continue
                 p0, p1, p2 = pw[m, 0], pw[m, 1], pw[m, 2]
-                if program == PHONG:
+                if program == PHONG or program == TOON:
                     for c in range(3):
                         P[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cp + c)
                         Nn[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cn + c)

@@ -45,7 +45,7 @@ from ..errors import ShapeError, StateError
 from ..interpolation import dFdx, dFdy
 from ..program import Program
 from .lights import EyeLights, pack_lights
-from .compiled import gouraud_visible, phong_visible, unlit_visible
+from .compiled import gouraud_visible, phong_visible, toon_visible, unlit_visible
 from .materials import as_material
 from .models import each_light, lighting, normalize, dot, blinn_phong, phong as phong_term
 
@@ -436,7 +436,7 @@ Phong), so highlights inside large triangles appear where they should.""",
 toon = ShadingProgram("toon", eye_vertex, toon_fragment, """Toon (cel) shading: lighting in
 the fragment processor, each light's diffuse term quantised into ``toon_bands`` flat bands and
 a hard-edged highlight above ``toon_specular_threshold``. Add outlines with
-:func:`parvo.shading.draw_outlines`.""")
+:func:`parvo.shading.draw_outlines`.""", compiled=toon_visible)
 
 gooch = ShadingProgram("gooch", eye_vertex, gooch_fragment, """Gooch warm/cool shading (Gooch,
 Gooch, Shirley and Cohen 1998): lighting in the fragment processor; surfaces facing the key
