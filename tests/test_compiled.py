@@ -13,7 +13,8 @@ from parvo import transforms as T
 from parvo.scene import plane, torus, uv_sphere
 from parvo.shading import (AmbientLight, DirectionalLight, Material, PointLight, SpotLight,
                            programs, uniforms)
-from parvo.shading.compiled import gouraud_visible, phong_visible, toon_visible, unlit_visible
+from parvo.shading.compiled import (gooch_visible, gouraud_visible, phong_visible,
+                                    toon_visible, unlit_visible)
 
 
 def _texture(filter_="linear_mipmap_linear", wrap="repeat", aniso=1.0, size=(48, 40)):
@@ -88,10 +89,10 @@ def test_compiled_phong_matches_the_numpy_shaders(name):
 
 OTHER_CASES = ("textured, trilinear", "constant, phong model, all light kinds",
                "no culling, one-sided", "no culling, two-sided", "colour mask",
-               "textured, nearest, mirrored, odd size")
+               "textured, nearest, mirrored, odd size", "no lights")
 
 
-@pytest.mark.parametrize("program", ["gouraud", "flat", "unlit", "toon"])
+@pytest.mark.parametrize("program", ["gouraud", "flat", "unlit", "toon", "gooch"])
 @pytest.mark.parametrize("name", OTHER_CASES)
 def test_the_other_compiled_programs_match_their_numpy_shaders(program, name):
     _check_same(getattr(programs, program), CASES[name])
@@ -103,6 +104,14 @@ def test_the_other_compiled_programs_match_their_numpy_shaders(program, name):
 def test_compiled_toon_matches_with_its_options(options):
     _check_same(programs.toon, dict(material=Material(base_color=_texture(), shininess=20.0),
                                     lights="all kinds", options=options))
+
+
+@pytest.mark.parametrize("options", [dict(gooch_blue=0.7, gooch_yellow=0.1, gooch_alpha=0.05,
+                                          gooch_beta=0.9), dict(local_viewer=False)])
+def test_compiled_gooch_matches_with_its_options(options):
+    _check_same(programs.gooch, dict(material=Material(base_color=_texture(), shininess=20.0,
+                                                       specular=(0.3, 0.6, 0.9)),
+                                     lights="all kinds", options=options))
 
 
 def _check_same(program, case):
@@ -132,8 +141,9 @@ def test_the_built_in_programs_have_a_compiled_stage_for_their_own_varyings():
     assert gouraud_visible(u, flat) is not None
     assert unlit_visible(u, VaryingLayout((), np.zeros(0, np.int8))) is not None
     assert toon_visible(u, eye) is not None
+    assert gooch_visible(u, eye) is not None
     for program in (programs.phong, programs.gouraud, programs.flat, programs.unlit,
-                    programs.toon):
+                    programs.toon, programs.gooch):
         assert program.compiled is not None
 
 

@@ -299,3 +299,38 @@ def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, 
             S[0, i] += k * cr
             S[1, i] += k * cg
             S[2, i] += k * cb
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, color, attenuation,
+                cos_cutoff, exponent, shininess, phong_model, local_viewer, cool, warm, alpha,
+                beta, specular, D, S, T):
+    """gooch_fragment for points 0 .. count - 1 (Nn: the facing normal, unit length; B the
+    base colour): D gets the tone t k_warm + (1 - t) k_cool, S the highlight
+    (specular x colour) x s.
+
+    The key light is the first non-ambient one (a headlight (0, 0, 1) of colour 1 without);
+    ``cool`` = (0, 0, b), ``warm`` = (y, y, 0), ``alpha``, ``beta``: float32.
+    """
+    _view_vectors(count, P, local_viewer, T)
+    if kind.shape[0] > 0:
+        _light_vectors(0, count, P, kind, position, to_light, spot_direction, attenuation,
+                       cos_cutoff, exponent, T)
+        cr, cg, cb = color[0, 0], color[0, 1], color[0, 2]
+    else:
+        for i in range(count):
+            T[3, i], T[4, i], T[5, i] = _ZERO, _ZERO, _ONE
+        cr, cg, cb = _ONE, _ONE, _ONE
+    _specular_base(count, Nn, phong_model, T)
+    half = np.float32(2.0)
+    for i in range(count):
+        t = (_ONE + T[7, i]) / half
+        u = _ONE - t
+        for c in range(3):
+            k_cool = cool[c] + alpha * B[c, i]
+            k_warm = warm[c] + beta * B[c, i]
+            D[c, i] = t * k_warm + u * k_cool
+        s = pow32(T[8, i], shininess) if T[7, i] > _ZERO else _ZERO
+        S[0, i] = (specular[0] * cr) * s
+        S[1, i] = (specular[1] * cg) * s
+        S[2, i] = (specular[2] * cb) * s

@@ -18,7 +18,7 @@ covered ones, positions and normals at covered ones.
 import numpy as np
 from numba import njit, prange
 
-from .lighting import _normalize_into, light_batch, toon_batch
+from .lighting import _normalize_into, gooch_batch, light_batch, toon_batch
 from .ops import _clamp01
 from .raster import barycentrics
 from .sampling import footprint_lod, sample_fragment, sample_quad
@@ -32,6 +32,7 @@ PHONG = 0  # phong_fragment: lighting from the interpolated position and normal
 GOURAUD = 1  # gouraud_fragment: interpolated (or flat) light from the vertex processor
 UNLIT = 2  # unlit_fragment: base colour plus emission
 TOON = 3  # toon_fragment: banded diffuse light, hard-edged highlight
+GOOCH = 4  # gooch_fragment: warm-to-cool tone from the key light, and its highlight
 
 
 @njit(cache=True, inline="always")
@@ -45,10 +46,10 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
                   toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
                   emission, ambient, kind, position, to_light, spot_direction, lcolor,
                   attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
-                  two_sided, bands, threshold, color, cmask, counts):
+                  two_sided, bands, threshold, gooch, color, cmask, counts):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
-    shader ``program`` (PHONG, GOURAUD, UNLIT or TOON, with its ``bands`` and float32
-    specular ``threshold``) would.
+    shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
+    ``threshold``, or GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta) would.
 
     ``cols`` (7,) column starts in ``var``: eye_position, eye_normal, uv, diffuse_light,
     specular_light, back_diffuse_light, back_specular_light (those the program does not read
@@ -60,6 +61,8 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
     H, W = vis.shape
     nby = (H + 1) // 2
     cap = 2 * W + 8  # a row of blocks holds at most 2 W covered fragments
+    cool = np.array([0.0, 0.0, gooch[0]], np.float32)
+    warm = np.array([gooch[1], gooch[1], 0.0], np.float32)
     for lane in prange(LANES):
         ids = np.empty(4, np.int64)
         st = np.empty((4, 2))
@@ -83,7 +86,8 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
                                    B, SG, XY, D, S)
             nq += q
             nf += count
-            if program == PHONG or program == TOON:
+            lit = program == PHONG or program == TOON or program == GOOCH
+            if lit:
                 # The facing normal, normalized and flipped for back faces...
                 _normalize_into(count, Nn, _ONE, Nn)
                 for i in range(count):
@@ -100,6 +104,11 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
                 toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
                            lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
                            local_viewer, bands, threshold, D, S, T)
+            elif program == GOOCH:
+                # ... or gooch_fragment's tones.
+                gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
+                            attenuation, cos_cutoff, exponent, shininess, phong_model,
+                            local_viewer, cool, warm, gooch[2], gooch[3], specular, D, S, T)
             # emission + base * diffuse + specular * specular light (unlit: base + emission),
             # alpha from the base.
             for i in range(count):
@@ -108,6 +117,10 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
                     r = B[0, i] + emission[0]
                     g = B[1, i] + emission[1]
                     b = B[2, i] + emission[2]
+                elif program == GOOCH:
+                    r = (emission[0] + D[0, i]) + S[0, i]
+                    g = (emission[1] + D[1, i]) + S[1, i]
+                    b = (emission[2] + D[2, i]) + S[2, i]
                 else:
                     r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
                     g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
@@ -194,7 +207,7 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
                 if not bits >> m & 1:
                     continue
                 p0, p1, p2 = pw[m, 0], pw[m, 1], pw[m, 2]
-                if program == PHONG or program == TOON:
+                if program == PHONG or program == TOON or program == GOOCH:
                     for c in range(3):
                         P[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cp + c)
                         Nn[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cn + c)

@@ -6,19 +6,20 @@ compiled pass (interpolation, the fragment shader and the colour writes fused), 
 it does not cover the case, and the NumPy shaders run instead. The result is the same bit for
 bit either way (``tests/test_compiled.py`` checks it); only the speed differs.
 
-Covered: the ``phong`` and ``toon`` programs (either specular model, any lights, one- or
+Covered: the ``phong``, ``toon`` and ``gooch`` programs (either specular model, any lights, one- or
 two-sided lighting, local or infinite viewer), ``gouraud``, ``flat`` and ``unlit``, each with a base colour that is
 a constant or a texture (specular and emission constant).
 """
 
 import numpy as np
 
-from .._kernels.shade import GOURAUD, LANES, PHONG, TOON, UNLIT, shade_visible
+from .._kernels.shade import GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT, shade_visible
 from ..textures import Texture
 from .materials import as_material
 from .models import light_arrays
 
-__all__ = ["phong_visible", "gouraud_visible", "toon_visible", "unlit_visible"]
+__all__ = ["phong_visible", "gouraud_visible", "toon_visible", "gooch_visible",
+           "unlit_visible"]
 
 _NO_TEXTURE = (np.zeros((1, 4), np.float32), np.zeros(1, np.int64), np.ones(1, np.int64),
                np.ones(1, np.int64), np.zeros(2, np.int64), np.zeros(4, np.int32),
@@ -57,8 +58,8 @@ def _stage(program, u, layout):
     from .programs import _get, _lights
 
     m = as_material(u.get("material"))
-    # Only phong and toon read the lights in the fragment shader.
-    lit = program in (PHONG, TOON)
+    # Only phong, toon and gooch read the lights in the fragment shader.
+    lit = program in (PHONG, TOON, GOOCH)
     lights = _lights(u) if lit else pack_lights([], np.eye(4))
     if isinstance(m.specular, Texture) or isinstance(m.emission, Texture):
         return None
@@ -86,7 +87,9 @@ def _stage(program, u, layout):
     args = (cols, flat, textured, *tex, base, m.specular, m.emission, *light_arrays(lights),
             np.float32(m.shininess), m.specular_model == "phong", bool(_get(u, "local_viewer")),
             bool(_get(u, "two_sided")), int(_get(u, "toon_bands")),
-            np.float32(_get(u, "toon_specular_threshold")))
+            np.float32(_get(u, "toon_specular_threshold")),
+            np.array([_get(u, name) for name in ("gooch_blue", "gooch_yellow", "gooch_alpha",
+                                                 "gooch_beta")], np.float32))
 
     def stage(framebuffer, vis, setup, clipped, state):
         counts = np.zeros((LANES, 2), np.int64)
@@ -111,6 +114,11 @@ def gouraud_visible(u, layout):
 def toon_visible(u, layout):
     """The compiled stage of :data:`parvo.shading.programs.toon`, or None."""
     return _stage(TOON, u, layout)
+
+
+def gooch_visible(u, layout):
+    """The compiled stage of :data:`parvo.shading.programs.gooch`, or None."""
+    return _stage(GOOCH, u, layout)
 
 
 def unlit_visible(u, layout):

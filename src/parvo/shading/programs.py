@@ -45,7 +45,8 @@ from ..errors import ShapeError, StateError
 from ..interpolation import dFdx, dFdy
 from ..program import Program
 from .lights import EyeLights, pack_lights
-from .compiled import gouraud_visible, phong_visible, toon_visible, unlit_visible
+from .compiled import (gooch_visible, gouraud_visible, phong_visible, toon_visible,
+                       unlit_visible)
 from .materials import as_material
 from .models import each_light, lighting, normalize, dot, blinn_phong, phong as phong_term
 
@@ -441,7 +442,8 @@ a hard-edged highlight above ``toon_specular_threshold``. Add outlines with
 gooch = ShadingProgram("gooch", eye_vertex, gooch_fragment, """Gooch warm/cool shading (Gooch,
 Gooch, Shirley and Cohen 1998): lighting in the fragment processor; surfaces facing the key
 light take a warm (yellow) tone, those facing away a cool (blue) one, so shape reads without
-black shadows. See :func:`gooch_fragment` for the formula and its convention.""")
+black shadows. See :func:`gooch_fragment` for the formula and its convention.""",
+                      compiled=gooch_visible)
 
 #: The built-in programs by name.
 PROGRAMS = {p.name: p for p in (unlit, flat, faceted, gouraud, phong, toon, gooch)}
