@@ -1,6 +1,10 @@
 """Where a frame's time goes: the standard scene under cProfile, grouped by part of parvo.
 
     python benchmarks/profile_frame.py [--size 1024]
+
+cProfile sees only the calling thread, so the user shader's frame is profiled with
+parvo.set_num_threads(1) (its chunks then run in this thread, and so do the kernels); the
+built-in program's frame runs on all threads (its work is inside one kernel call).
 """
 
 import argparse
@@ -9,7 +13,11 @@ import pstats
 
 from scenes import builtin_uniforms, render_parvo, standard_scene, user_program
 
+import parvo
+
 GROUPS = (
+    ("_kernels/shade", "compiled fragment stage (quads, interpolation, texture, light, writes)"),
+    ("_kernels/lighting", "lighting kernels"),
     ("_kernels/sampling", "texture sampling (kernel)"),
     ("_kernels/interp", "interpolation (kernel)"),
     ("_kernels/raster", "clipping, setup, visibility, quads (kernels)"),
@@ -28,9 +36,12 @@ def main():
     objects = standard_scene(args.size, textured=True)
     builtin = builtin_uniforms(objects)
     user = user_program(True)
-    for name, frame in (("user NumPy shader", lambda: render_parvo(objects, args.size, user)),
-                        ("built-in Phong program",
-                         lambda: render_parvo(builtin, args.size, programs.phong))):
+    threads = parvo.get_num_threads()
+    for name, frame, n in (
+            ("user NumPy shader", lambda: render_parvo(objects, args.size, user), 1),
+            ("built-in Phong program", lambda: render_parvo(builtin, args.size, programs.phong),
+             threads)):
+        parvo.set_num_threads(n)
         frame()
         frame()
         profile = cProfile.Profile()
@@ -43,9 +54,11 @@ def main():
             group = next((g for key, g in GROUPS if key in path),
                          "Python and NumPy (shaders, checks)")
             groups[group] = groups.get(group, 0.0) + own
-        print(f"{name}: {stats.total_tt * 1e3:.0f} ms under the profiler")
+        print(f"{name} ({n} thread{'s' if n > 1 else ''}): {stats.total_tt * 1e3:.0f} ms "
+              "under the profiler")
         for group, t in sorted(groups.items(), key=lambda kv: -kv[1]):
-            print(f"  {group:48s} {t * 1e3:6.0f} ms  {t / stats.total_tt * 100:3.0f}%")
+            print(f"  {group:72s} {t * 1e3:6.0f} ms  {t / stats.total_tt * 100:3.0f}%")
+    parvo.set_num_threads(threads)
 
 
 if __name__ == "__main__":
