@@ -13,8 +13,8 @@ from parvo import transforms as T
 from parvo.scene import plane, torus, uv_sphere
 from parvo.shading import (AmbientLight, DirectionalLight, Material, PointLight, SpotLight,
                            programs, uniforms)
-from parvo.shading.compiled import (gooch_visible, gouraud_visible, phong_visible,
-                                    toon_visible, unlit_visible)
+from parvo.shading.compiled import (faceted_visible, gooch_visible, gouraud_visible,
+                                    phong_visible, toon_visible, unlit_visible)
 
 
 def _texture(filter_="linear_mipmap_linear", wrap="repeat", aniso=1.0, size=(48, 40)):
@@ -92,7 +92,7 @@ OTHER_CASES = ("textured, trilinear", "constant, phong model, all light kinds",
                "textured, nearest, mirrored, odd size", "no lights")
 
 
-@pytest.mark.parametrize("program", ["gouraud", "flat", "unlit", "toon", "gooch"])
+@pytest.mark.parametrize("program", ["gouraud", "flat", "unlit", "toon", "gooch", "faceted"])
 @pytest.mark.parametrize("name", OTHER_CASES)
 def test_the_other_compiled_programs_match_their_numpy_shaders(program, name):
     _check_same(getattr(programs, program), CASES[name])
@@ -142,8 +142,8 @@ def test_the_built_in_programs_have_a_compiled_stage_for_their_own_varyings():
     assert unlit_visible(u, VaryingLayout((), np.zeros(0, np.int8))) is not None
     assert toon_visible(u, eye) is not None
     assert gooch_visible(u, eye) is not None
-    for program in (programs.phong, programs.gouraud, programs.flat, programs.unlit,
-                    programs.toon, programs.gooch):
+    assert faceted_visible(u, VaryingLayout(eye.fields[:1], np.zeros(3, np.int8))) is not None
+    for program in programs.PROGRAMS.values():
         assert program.compiled is not None
 
 

@@ -33,6 +33,7 @@ GOURAUD = 1  # gouraud_fragment: interpolated (or flat) light from the vertex pr
 UNLIT = 2  # unlit_fragment: base colour plus emission
 TOON = 3  # toon_fragment: banded diffuse light, hard-edged highlight
 GOOCH = 4  # gooch_fragment: warm-to-cool tone from the key light, and its highlight
+FACETED = 5  # faceted_fragment: lighting with the normal dFdx(p) x dFdy(p)
 
 
 @njit(cache=True, inline="always")
@@ -49,7 +50,8 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
                   two_sided, bands, threshold, gooch, color, cmask, counts):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
-    ``threshold``, or GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta) would.
+    ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
+    would.
 
     ``cols`` (7,) column starts in ``var``: eye_position, eye_normal, uv, diffuse_light,
     specular_light, back_diffuse_light, back_specular_light (those the program does not read
@@ -67,6 +69,7 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
         ids = np.empty(4, np.int64)
         st = np.empty((4, 2))
         pw = np.empty((4, 3))
+        pq = np.empty((4, 3), np.float32)
         use = np.empty(4, np.bool_)
         acc = np.empty((4, 4))
         P = np.empty((3, cap), np.float32)
@@ -82,11 +85,11 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
         for by in range(lane, nby, LANES):
             q, count = _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat,
                                    textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
-                                   tborder, base_color, two_sided, ids, st, pw, use, acc, P, Nn,
-                                   B, SG, XY, D, S)
+                                   tborder, base_color, two_sided, ids, st, pw, pq, use, acc, P,
+                                   Nn, B, SG, XY, D, S)
             nq += q
             nf += count
-            lit = program == PHONG or program == TOON or program == GOOCH
+            lit = program == PHONG or program == TOON or program == GOOCH or program == FACETED
             if lit:
                 # The facing normal, normalized and flipped for back faces...
                 _normalize_into(count, Nn, _ONE, Nn)
@@ -94,7 +97,7 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
                     Nn[0, i] = SG[i] * Nn[0, i]
                     Nn[1, i] = SG[i] * Nn[1, i]
                     Nn[2, i] = SG[i] * Nn[2, i]
-            if program == PHONG:
+            if program == PHONG or program == FACETED:
                 # ... then lighting() ...
                 light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
                             lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
@@ -140,7 +143,7 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
 @njit(cache=True, error_model="numpy")
 def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
                 toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, two_sided, ids,
-                st, pw, use, acc, P, Nn, B, SG, XY, D, S):
+                st, pw, pq, use, acc, P, Nn, B, SG, XY, D, S):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
     buffers (B base colour, XY pixel; PHONG: P position, Nn normal, SG normal sign; GOURAUD:
     D, S the light of the fragment's side).
@@ -179,8 +182,9 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
             v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
             # Perspective-correct weights of the pixels needed: 0, 1, 2 for the level of
             # detail when textured, and the covered ones (interpolate_quads' arithmetic).
+            faceted = program == FACETED
             for m in range(4):
-                if (textured and m < 3) or bits >> m & 1:
+                if (textured and m < 3) or bits >> m & 1 or faceted:
                     l0, l1, l2 = barycentrics(bary, t, qx + (m & 1), qy + (m >> 1))
                     p0, p1, p2 = l0 * IW[t, 0], l1 * IW[t, 1], l2 * IW[t, 2]
                     s = p0 + p1 + p2
@@ -202,12 +206,34 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
                     use[m] = bits >> m & 1 == 1
                 sample_quad(tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, st, use,
                             lam_q, 0.0, acc)
-            sign = -_ONE if (two_sided and not front[t]) else _ONE
+            if faceted:
+                # The eye position at all four pixels, for dFdx(p) and dFdy(p) (fine).
+                for m in range(4):
+                    for c in range(3):
+                        pq[m, c] = _smooth(var, v0, v1, v2, pw[m, 0], pw[m, 1], pw[m, 2],
+                                           cp + c)
+                # One-sided: back faces keep their outward normal (faceted_fragment).
+                sign = -_ONE if (not two_sided and not front[t]) else _ONE
+            else:
+                sign = -_ONE if (two_sided and not front[t]) else _ONE
             for m in range(k, 4):
                 if not bits >> m & 1:
                     continue
                 p0, p1, p2 = pw[m, 0], pw[m, 1], pw[m, 2]
-                if program == PHONG or program == TOON or program == GOOCH:
+                if faceted:
+                    # n = dFdx(p) x dFdy(p), as np.cross computes it.
+                    r0, r1 = (0, 1) if m < 2 else (2, 3)
+                    c0, c1 = (0, 2) if (m & 1) == 0 else (1, 3)
+                    ax, ay, az = (pq[r1, 0] - pq[r0, 0], pq[r1, 1] - pq[r0, 1],
+                                  pq[r1, 2] - pq[r0, 2])
+                    bx, by_, bz = (pq[c1, 0] - pq[c0, 0], pq[c1, 1] - pq[c0, 1],
+                                   pq[c1, 2] - pq[c0, 2])
+                    for c in range(3):
+                        P[c, count] = pq[m, c]
+                    Nn[0, count] = ay * bz - az * by_
+                    Nn[1, count] = az * bx - ax * bz
+                    Nn[2, count] = ax * by_ - ay * bx
+                elif program == PHONG or program == TOON or program == GOOCH:
                     for c in range(3):
                         P[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cp + c)
                         Nn[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cn + c)

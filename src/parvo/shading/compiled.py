@@ -6,20 +6,21 @@ compiled pass (interpolation, the fragment shader and the colour writes fused), 
 it does not cover the case, and the NumPy shaders run instead. The result is the same bit for
 bit either way (``tests/test_compiled.py`` checks it); only the speed differs.
 
-Covered: the ``phong``, ``toon`` and ``gooch`` programs (either specular model, any lights, one- or
+Covered: the ``phong``, ``faceted``, ``toon`` and ``gooch`` programs (either specular model, any lights, one- or
 two-sided lighting, local or infinite viewer), ``gouraud``, ``flat`` and ``unlit``, each with a base colour that is
 a constant or a texture (specular and emission constant).
 """
 
 import numpy as np
 
-from .._kernels.shade import GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT, shade_visible
+from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT,
+                              shade_visible)
 from ..textures import Texture
 from .materials import as_material
 from .models import light_arrays
 
-__all__ = ["phong_visible", "gouraud_visible", "toon_visible", "gooch_visible",
-           "unlit_visible"]
+__all__ = ["phong_visible", "faceted_visible", "gouraud_visible", "toon_visible",
+           "gooch_visible", "unlit_visible"]
 
 _NO_TEXTURE = (np.zeros((1, 4), np.float32), np.zeros(1, np.int64), np.ones(1, np.int64),
                np.ones(1, np.int64), np.zeros(2, np.int64), np.zeros(4, np.int32),
@@ -58,15 +59,18 @@ def _stage(program, u, layout):
     from .programs import _get, _lights
 
     m = as_material(u.get("material"))
-    # Only phong, toon and gooch read the lights in the fragment shader.
-    lit = program in (PHONG, TOON, GOOCH)
+    # Only phong, faceted, toon and gooch read the lights in the fragment shader.
+    lit = program in (PHONG, FACETED, TOON, GOOCH)
     lights = _lights(u) if lit else pack_lights([], np.eye(4))
     if isinstance(m.specular, Texture) or isinstance(m.emission, Texture):
         return None
     textured = isinstance(m.base_color, Texture)
     uv = [("uv", 2, 0)] if textured else []
     flat = False
-    if lit:
+    if program == FACETED:
+        cols = _columns(layout, [("eye_position", 3, 0)] + uv)
+        cols = None if cols is None else cols[:1] + [0] + (cols[1:] or [0]) + [0] * 4
+    elif lit:
         cols = _columns(layout, [("eye_position", 3, 0), ("eye_normal", 3, 0)] + uv)
         cols = None if cols is None else cols[:2] + (cols[2:] or [0]) + [0] * 4
     elif program == GOURAUD:
@@ -119,6 +123,11 @@ def toon_visible(u, layout):
 def gooch_visible(u, layout):
     """The compiled stage of :data:`parvo.shading.programs.gooch`, or None."""
     return _stage(GOOCH, u, layout)
+
+
+def faceted_visible(u, layout):
+    """The compiled stage of :data:`parvo.shading.programs.faceted`, or None."""
+    return _stage(FACETED, u, layout)
 
 
 def unlit_visible(u, layout):

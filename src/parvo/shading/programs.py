@@ -45,8 +45,8 @@ from ..errors import ShapeError, StateError
 from ..interpolation import dFdx, dFdy
 from ..program import Program
 from .lights import EyeLights, pack_lights
-from .compiled import (gooch_visible, gouraud_visible, phong_visible, toon_visible,
-                       unlit_visible)
+from .compiled import (faceted_visible, gooch_visible, gouraud_visible, phong_visible,
+                       toon_visible, unlit_visible)
 from .materials import as_material
 from .models import each_light, lighting, normalize, dot, blinn_phong, phong as phong_term
 
@@ -421,7 +421,7 @@ lighting runs in the fragment processor with the geometric face normal,
 ``normalize(dFdx(p) x dFdy(p))`` of the interpolated eye position, so every face is lit as the
 flat polygon it is, whatever the mesh's vertex normals (it needs none). With directional
 lights and no highlight that is one colour per face; point lights and highlights still vary
-across it, since l and v do.""")
+across it, since l and v do.""", compiled=faceted_visible)
 
 gouraud = ShadingProgram("gouraud", vertex_lighting, gouraud_fragment, """Gouraud shading:
 lighting runs in the vertex processor (the lecture's Gouraud), and the light reflected at the
