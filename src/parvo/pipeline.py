@@ -180,6 +180,15 @@ def get_num_threads():
 _POOL = {}
 
 
+def thread_pool(threads):
+    """A pool of ``threads`` Python threads, made once, for work that releases the GIL."""
+    if threads not in _POOL:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _POOL[threads] = ThreadPoolExecutor(threads, thread_name_prefix="parvo")
+    return _POOL[threads]
+
+
 def _shader_threads(chunks):
     """How many chunks to shade at once: the thread count, if the kernels allow it.
 
@@ -238,10 +247,6 @@ def _shade(ctx, quads, keep_z):
         for q0 in starts:
             chunk(q0)
     else:
-        from concurrent.futures import ThreadPoolExecutor
-
-        if threads not in _POOL:
-            _POOL[threads] = ThreadPoolExecutor(threads, thread_name_prefix="parvo-shader")
         # list() waits for every chunk and re-raises the first shader error.
-        list(_POOL[threads].map(chunk, starts))
+        list(thread_pool(threads).map(chunk, starts))
     return rgba, z, kill

@@ -317,7 +317,7 @@ def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mod
             ms, mt, bias[f])
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def sample_fragment(data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n, ms,
                     mt, bias):
     """The sample (4 float64) at (s, t) for a footprint (lambda_base, N, major axis ms, mt) from

@@ -16,7 +16,7 @@ covered ones, positions and normals at covered ones.
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .lighting import _normalize_into, gooch_batch, light_batch, toon_batch
 from .ops import _clamp01
@@ -42,8 +42,8 @@ def _smooth(var, v0, v1, v2, p0, p1, p2, c):
     return np.float32(p0 * var[v0, c] + p1 * var[v1, c] + p2 * var[v2, c])
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
+@njit(cache=True, nogil=True)
+def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
                   toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
                   emission, ambient, kind, position, to_light, spot_direction, lcolor,
                   attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
@@ -59,85 +59,103 @@ def shade_visible(program, vis, IW, vid, prov, bary, front, var, cols, flat, tex
     The base colour is the texture ``tdata...`` when ``textured``, else ``base_color`` (4,);
     ``specular``, ``emission`` (3,) constants. ``counts`` (LANES, 2) gets the quads and
     fragments shaded.
+
+    Does lanes lane0, lane0 + step, ... of the LANES: call it from ``step`` threads with
+    lane0 = 0 .. step - 1 (it releases the GIL) to use them all. A Python thread pool rather
+    than a parallel loop, whose body Numba compiles very slowly.
     """
+    for lane in range(lane0, LANES, step):
+        _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat, textured,
+                    tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color,
+                    specular, emission, ambient, kind, position, to_light, spot_direction,
+                    lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                    local_viewer, two_sided, bands, threshold, gooch, color, cmask, counts)
+
+
+@njit(cache=True, error_model="numpy")
+def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat, textured,
+                tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
+                emission, ambient, kind, position, to_light, spot_direction, lcolor,
+                attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
+                two_sided, bands, threshold, gooch, color, cmask, counts):
+    """The rows of 2x2 blocks of one lane: gather, light, write."""
     H, W = vis.shape
     nby = (H + 1) // 2
     cap = 2 * W + 8  # a row of blocks holds at most 2 W covered fragments
     cool = np.array([0.0, 0.0, gooch[0]], np.float32)
     warm = np.array([gooch[1], gooch[1], 0.0], np.float32)
-    for lane in prange(LANES):
-        ids = np.empty(4, np.int64)
-        st = np.empty((4, 2))
-        pw = np.empty((4, 3))
-        pq = np.empty((4, 3), np.float32)
-        use = np.empty(4, np.bool_)
-        acc = np.empty((4, 4))
-        P = np.empty((3, cap), np.float32)
-        Nn = np.empty((3, cap), np.float32)
-        B = np.empty((4, cap), np.float32)
-        SG = np.empty(cap, np.float32)
-        XY = np.empty((2, cap), np.int64)
-        D = np.empty((3, cap), np.float32)
-        S = np.empty((3, cap), np.float32)
-        T = np.empty((9, cap), np.float32)
-        nq = 0
-        nf = 0
-        for by in range(lane, nby, LANES):
-            q, count = _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat,
-                                   textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
-                                   tborder, base_color, two_sided, ids, st, pw, pq, use, acc, P,
-                                   Nn, B, SG, XY, D, S)
-            nq += q
-            nf += count
-            lit = program == PHONG or program == TOON or program == GOOCH or program == FACETED
-            if lit:
-                # The facing normal, normalized and flipped for back faces...
-                _normalize_into(count, Nn, _ONE, Nn)
-                for i in range(count):
-                    Nn[0, i] = SG[i] * Nn[0, i]
-                    Nn[1, i] = SG[i] * Nn[1, i]
-                    Nn[2, i] = SG[i] * Nn[2, i]
-            if program == PHONG or program == FACETED:
-                # ... then lighting() ...
-                light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
-                            lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                            local_viewer, D, S, T)
-            elif program == TOON:
-                # ... or toon_fragment's bands and highlight.
-                toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
-                           lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                           local_viewer, bands, threshold, D, S, T)
-            elif program == GOOCH:
-                # ... or gooch_fragment's tones.
-                gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
-                            attenuation, cos_cutoff, exponent, shininess, phong_model,
-                            local_viewer, cool, warm, gooch[2], gooch[3], specular, D, S, T)
-            # emission + base * diffuse + specular * specular light (unlit: base + emission),
-            # alpha from the base.
+    ids = np.empty(4, np.int64)
+    st = np.empty((4, 2))
+    pw = np.empty((4, 3))
+    pq = np.empty((4, 3), np.float32)
+    use = np.empty(4, np.bool_)
+    acc = np.empty((4, 4))
+    P = np.empty((3, cap), np.float32)
+    Nn = np.empty((3, cap), np.float32)
+    B = np.empty((4, cap), np.float32)
+    SG = np.empty(cap, np.float32)
+    XY = np.empty((2, cap), np.int64)
+    D = np.empty((3, cap), np.float32)
+    S = np.empty((3, cap), np.float32)
+    T = np.empty((9, cap), np.float32)
+    nq = 0
+    nf = 0
+    for by in range(lane, nby, LANES):
+        q, count = _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat,
+                               textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
+                               tborder, base_color, two_sided, ids, st, pw, pq, use, acc, P,
+                               Nn, B, SG, XY, D, S)
+        nq += q
+        nf += count
+        lit = program == PHONG or program == TOON or program == GOOCH or program == FACETED
+        if lit:
+            # The facing normal, normalized and flipped for back faces...
+            _normalize_into(count, Nn, _ONE, Nn)
             for i in range(count):
-                x, y = XY[0, i], XY[1, i]
-                if program == UNLIT:
-                    r = B[0, i] + emission[0]
-                    g = B[1, i] + emission[1]
-                    b = B[2, i] + emission[2]
-                elif program == GOOCH:
-                    r = (emission[0] + D[0, i]) + S[0, i]
-                    g = (emission[1] + D[1, i]) + S[1, i]
-                    b = (emission[2] + D[2, i]) + S[2, i]
-                else:
-                    r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
-                    g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
-                    b = (emission[2] + B[2, i] * D[2, i]) + specular[2] * S[2, i]
-                if cmask[0]:
-                    color[y, x, 0] = _clamp01(r)
-                if cmask[1]:
-                    color[y, x, 1] = _clamp01(g)
-                if cmask[2]:
-                    color[y, x, 2] = _clamp01(b)
-                if cmask[3]:
-                    color[y, x, 3] = _clamp01(B[3, i])
-        counts[lane, 0] = nq
-        counts[lane, 1] = nf
+                Nn[0, i] = SG[i] * Nn[0, i]
+                Nn[1, i] = SG[i] * Nn[1, i]
+                Nn[2, i] = SG[i] * Nn[2, i]
+        if program == PHONG or program == FACETED:
+            # ... then lighting() ...
+            light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
+                        lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                        local_viewer, D, S, T)
+        elif program == TOON:
+            # ... or toon_fragment's bands and highlight.
+            toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
+                       lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                       local_viewer, bands, threshold, D, S, T)
+        elif program == GOOCH:
+            # ... or gooch_fragment's tones.
+            gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
+                        attenuation, cos_cutoff, exponent, shininess, phong_model,
+                        local_viewer, cool, warm, gooch[2], gooch[3], specular, D, S, T)
+        # emission + base * diffuse + specular * specular light (unlit: base + emission),
+        # alpha from the base.
+        for i in range(count):
+            x, y = XY[0, i], XY[1, i]
+            if program == UNLIT:
+                r = B[0, i] + emission[0]
+                g = B[1, i] + emission[1]
+                b = B[2, i] + emission[2]
+            elif program == GOOCH:
+                r = (emission[0] + D[0, i]) + S[0, i]
+                g = (emission[1] + D[1, i]) + S[1, i]
+                b = (emission[2] + D[2, i]) + S[2, i]
+            else:
+                r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
+                g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
+                b = (emission[2] + B[2, i] * D[2, i]) + specular[2] * S[2, i]
+            if cmask[0]:
+                color[y, x, 0] = _clamp01(r)
+            if cmask[1]:
+                color[y, x, 1] = _clamp01(g)
+            if cmask[2]:
+                color[y, x, 2] = _clamp01(b)
+            if cmask[3]:
+                color[y, x, 3] = _clamp01(B[3, i])
+    counts[lane, 0] = nq
+    counts[lane, 1] = nf
 
 
 @njit(cache=True, error_model="numpy")

@@ -13,6 +13,7 @@ a constant or a texture (specular and emission constant).
 
 import numpy as np
 
+from ..pipeline import get_num_threads, thread_pool
 from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT,
                               shade_visible)
 from ..textures import Texture
@@ -97,8 +98,18 @@ def _stage(program, u, layout):
 
     def stage(framebuffer, vis, setup, clipped, state):
         counts = np.zeros((LANES, 2), np.int64)
-        shade_visible(program, vis, setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
-                      clipped.varyings, *args, framebuffer.color, state.color_mask, counts)
+
+        def lanes(lane0, step):
+            shade_visible(lane0, step, program, vis, setup.IW, setup.vid, setup.prov,
+                          setup.bary, setup.front, clipped.varyings, *args, framebuffer.color,
+                          state.color_mask, counts)
+
+        threads = get_num_threads()
+        if threads == 1:
+            lanes(0, 1)
+        else:
+            # Each lane writes only its own rows of pixels: the same image on any thread count.
+            list(thread_pool(threads).map(lanes, range(threads), [threads] * threads))
         quads, fragments = counts.sum(axis=0)
         return int(quads), int(fragments)
 
