@@ -203,6 +203,14 @@ def _light_vectors(li, count, P, kind, position, to_light, spot_direction, atten
 
 
 @njit(cache=True, error_model="numpy")
+def _start_sums(count, ambient, D, S):
+    """D = ambient, S = 0: where the sums over the lights start."""
+    for i in range(count):
+        D[0, i], D[1, i], D[2, i] = ambient[0], ambient[1], ambient[2]
+        S[0, i], S[1, i], S[2, i] = _ZERO, _ZERO, _ZERO
+
+
+@njit(cache=True, error_model="numpy")
 def _specular_base(count, Nn, phong_model, T):
     """T[7] = n . l; T[8] = what the specular power raises: r . v (Phong) or n . h (Blinn)."""
     for i in range(count):
@@ -239,9 +247,7 @@ def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
     """
     _normalize_into(count, Nn, _ONE, Nn)
     _view_vectors(count, P, local_viewer, T)
-    for i in range(count):
-        D[0, i], D[1, i], D[2, i] = ambient[0], ambient[1], ambient[2]
-        S[0, i], S[1, i], S[2, i] = _ZERO, _ZERO, _ZERO
+    _start_sums(count, ambient, D, S)
     for li in range(kind.shape[0]):
         _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
                        cos_cutoff, exponent, T)
@@ -272,9 +278,7 @@ def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, 
     _view_vectors(count, P, local_viewer, T)
     top = np.float32(bands - 1)
     fb = np.float32(bands)
-    for i in range(count):
-        D[0, i], D[1, i], D[2, i] = ambient[0], ambient[1], ambient[2]
-        S[0, i], S[1, i], S[2, i] = _ZERO, _ZERO, _ZERO
+    _start_sums(count, ambient, D, S)
     for li in range(kind.shape[0]):
         _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
                        cos_cutoff, exponent, T)

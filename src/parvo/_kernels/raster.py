@@ -215,6 +215,39 @@ def bin_triangles(bbox, area, ntx, nty):
 
 
 @njit(cache=True, inline="always")
+def _tile_span(bbox, t, tx0, ty0):
+    """Triangle t's pixel box inside the tile at (tx0, ty0): x0, x1, y0, y1 (inclusive)."""
+    return (max(bbox[t, 0], tx0), min(bbox[t, 2], tx0 + TILE - 1), max(bbox[t, 1], ty0),
+            min(bbox[t, 3], ty0 + TILE - 1))
+
+
+@njit(cache=True, inline="always")
+def block_ids(vis, qx, qy, ids):
+    """ids (4,) = the triangles vis shows at the 2x2 block (qx, qy); -1 outside the buffer."""
+    H, W = vis.shape
+    for k in range(4):
+        x, y = qx + (k & 1), qy + (k >> 1)
+        ids[k] = vis[y, x] if (x < W and y < H) else -1
+
+
+@njit(cache=True, inline="always")
+def quad_mask(ids, k):
+    """The coverage mask of the quad of triangle ids[k], if pixel k is the first of the block
+    to show it; else 0 (no triangle, or its quad was already formed)."""
+    t = ids[k]
+    if t < 0:
+        return 0
+    for m in range(k):
+        if ids[m] == t:
+            return 0
+    bits = 0
+    for m in range(k, 4):
+        if ids[m] == t:
+            bits |= 1 << m
+    return bits
+
+
+@njit(cache=True, inline="always")
 def depth_passes(func, z, stored):
     """glDepthFunc comparison (§17.3.4); func codes follow state.DEPTH_FUNCS."""
     if func == 1:
@@ -260,10 +293,7 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
     ty0 = (tile // ntx) * TILE
     for j in range(start[tile], start[tile + 1]):
         t = tris[j]
-        x0 = max(bbox[t, 0], tx0)
-        x1 = min(bbox[t, 2], tx0 + TILE - 1)
-        y0 = max(bbox[t, 1], ty0)
-        y1 = min(bbox[t, 3], ty0 + TILE - 1)
+        x0, x1, y0, y1 = _tile_span(bbox, t, tx0, ty0)
         if x0 > x1 or y0 > y1:
             continue
         ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]
@@ -326,27 +356,15 @@ def visible_quads(vis, ntx, nty):
             ids = np.empty(4, np.int64)
             for qy in range(ty0, min(ty0 + TILE, H), 2):
                 for qx in range(tx0, min(tx0 + TILE, W), 2):
+                    block_ids(vis, qx, qy, ids)
                     for k in range(4):
-                        x, y = qx + (k & 1), qy + (k >> 1)
-                        ids[k] = vis[y, x] if (x < W and y < H) else -1
-                    for k in range(4):
-                        t = ids[k]
-                        if t < 0:
-                            continue
-                        first = True
-                        for m in range(k):
-                            if ids[m] == t:
-                                first = False
-                        if not first:
+                        bits = quad_mask(ids, k)
+                        if bits == 0:
                             continue
                         if pass_ == 0:
                             n += 1
                         else:
-                            bits = 0
-                            for m in range(k, 4):
-                                if ids[m] == t:
-                                    bits |= 1 << m
-                            tri[n] = t
+                            tri[n] = ids[k]
                             qxs[n] = qx
                             qys[n] = qy
                             mask[n] = bits
@@ -376,10 +394,7 @@ def raster_quads(X, Y, bias, bbox, start, tris, ntx):
                 n = offs[tile]
             for j in range(start[tile], start[tile + 1]):
                 t = tris[j]
-                x0 = max(bbox[t, 0], tx0)
-                x1 = min(bbox[t, 2], tx0 + TILE - 1)
-                y0 = max(bbox[t, 1], ty0)
-                y1 = min(bbox[t, 3], ty0 + TILE - 1)
+                x0, x1, y0, y1 = _tile_span(bbox, t, tx0, ty0)
                 if x0 > x1 or y0 > y1:
                     continue
                 ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]

@@ -112,15 +112,17 @@ def sample_level(data, off, w, h, s, t, linear, ws, wt, border, weight, out):
                                                   weight, out[0], out[1], out[2], out[3])
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight, o0, o1, o2,
-                o3):
-    """(o0..o3) + weight x the sample at (s, t) with level of detail lam (§8.14.2, §8.14.3)."""
-    min_code, mag_linear, wrap_s, wrap_t = codes[0], codes[1] == 1, codes[2], codes[3]
+@njit(cache=True, _nrt=False)
+def select_levels(lam, codes, base, q):
+    """The levels a sample with level of detail lam reads (§8.14.2, §8.14.3).
+
+    Returns (d1, d2, f, linear, two): level d1, and d2 with weight f when ``two``
+    (*_MIPMAP_LINEAR between levels); ``linear``: LINEAR rather than NEAREST inside a level.
+    """
+    min_code = codes[0]
     if lam <= 0.0:
         # Magnification: mag_filter on the base level.
-        return filter_level(data, offs[base], ws_[base], hs_[base], s, t, mag_linear, wrap_s,
-                            wrap_t, border, weight, o0, o1, o2, o3)
+        return base, base, 0.0, codes[1] == 1, False
     mip = min_code >> 1
     lin = (min_code & 1) == 1
     d1 = base  # mip == 0: no mipmaps, the base level
@@ -136,13 +138,21 @@ def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight,
         else:
             d1 = base + np.int64(math.floor(lam))
             f = lam - math.floor(lam)
-    if mip != 2 or d1 == q:
-        return filter_level(data, offs[d1], ws_[d1], hs_[d1], s, t, lin, wrap_s, wrap_t,
-                            border, weight, o0, o1, o2, o3)
-    d2 = min(d1 + 1, q)
-    o0, o1, o2, o3 = filter_level(data, offs[d1], ws_[d1], hs_[d1], s, t, lin, wrap_s, wrap_t,
-                                  border, weight * (1 - f), o0, o1, o2, o3)
-    return filter_level(data, offs[d2], ws_[d2], hs_[d2], s, t, lin, wrap_s, wrap_t, border,
+    return d1, min(d1 + 1, q), f, lin, mip == 2 and d1 != q
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight, o0, o1, o2,
+                o3):
+    """(o0..o3) + weight x the sample at (s, t) with level of detail lam."""
+    d1, d2, f, lin, two = select_levels(lam, codes, base, q)
+    ws, wt = codes[2], codes[3]
+    if not two:
+        return filter_level(data, offs[d1], ws_[d1], hs_[d1], s, t, lin, ws, wt, border, weight,
+                            o0, o1, o2, o3)
+    o0, o1, o2, o3 = filter_level(data, offs[d1], ws_[d1], hs_[d1], s, t, lin, ws, wt, border,
+                                  weight * (1 - f), o0, o1, o2, o3)
+    return filter_level(data, offs[d2], ws_[d2], hs_[d2], s, t, lin, ws, wt, border,
                         weight * f, o0, o1, o2, o3)
 
 
@@ -169,7 +179,7 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
     """:func:`sample_fragment` for the fragments m of a quad with use[m], all with the same
     isotropic footprint (N = 1) and bias: acc (4, 4) float64 gets their samples.
 
-    The level of detail and the levels are chosen once, as :func:`_sample_lod` chooses them;
+    The level of detail and the levels (:func:`select_levels`) are chosen once for the quad;
     st is clamped in place; a non-finite coordinate gives (0, 0, 0, 0).
     """
     for m in range(4):
@@ -181,33 +191,16 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
             else:
                 use[m] = False
     lam = _final_lod(lam_b, bias, params)
-    min_code, mag_linear, wrap_s, wrap_t = codes[0], codes[1] == 1, codes[2], codes[3]
-    if lam <= 0.0:
-        filter_level_quad(data, offs[base], ws_[base], hs_[base], st, use, mag_linear, wrap_s,
-                          wrap_t, border, 1.0, acc)
+    d1, d2, f, lin, two = select_levels(lam, codes, base, q)
+    ws, wt = codes[2], codes[3]
+    if not two:
+        filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border, 1.0,
+                          acc)
         return
-    mip = min_code >> 1
-    lin = (min_code & 1) == 1
-    d1 = base
-    f = 0.0
-    if mip == 1:
-        if lam > 0.5:
-            d1 = min(base + np.int64(math.ceil(lam + 0.5)) - 1, q)
-    elif mip == 2:
-        if lam >= q - base:
-            d1 = q
-        else:
-            d1 = base + np.int64(math.floor(lam))
-            f = lam - math.floor(lam)
-    if mip != 2 or d1 == q:
-        filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, wrap_s, wrap_t,
-                          border, 1.0, acc)
-        return
-    d2 = min(d1 + 1, q)
-    filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, wrap_s, wrap_t, border,
+    filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border,
                       1.0 * (1 - f), acc)
-    filter_level_quad(data, offs[d2], ws_[d2], hs_[d2], st, use, lin, wrap_s, wrap_t, border,
-                      1.0 * f, acc)
+    filter_level_quad(data, offs[d2], ws_[d2], hs_[d2], st, use, lin, ws, wt, border, 1.0 * f,
+                      acc)
 
 
 @njit(cache=True, inline="always")

@@ -20,7 +20,7 @@ from numba import njit
 
 from .lighting import _normalize_into, gooch_batch, light_batch, toon_batch
 from .ops import _clamp01
-from .raster import barycentrics
+from .raster import barycentrics, block_ids, quad_mask
 from .sampling import footprint_lod, sample_fragment, sample_quad
 
 # Rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets rows from the
@@ -179,23 +179,12 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
     qy = 2 * by
     for bx in range(nbx):
         qx = 2 * bx
+        block_ids(vis, qx, qy, ids)
         for k in range(4):
-            x, y = qx + (k & 1), qy + (k >> 1)
-            ids[k] = vis[y, x] if (x < W and y < H) else -1
-        for k in range(4):
+            bits = quad_mask(ids, k)
+            if bits == 0:
+                continue
             t = ids[k]
-            if t < 0:
-                continue
-            first = True
-            for m in range(k):
-                if ids[m] == t:
-                    first = False
-            if not first:
-                continue
-            bits = 0
-            for m in range(k, 4):
-                if ids[m] == t:
-                    bits |= 1 << m
             nq += 1
             v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
             # Perspective-correct weights of the pixels needed: 0, 1, 2 for the level of

@@ -116,31 +116,18 @@ def _stage(program, u, layout):
     return stage
 
 
-def phong_visible(u, layout):
-    """The compiled visibility-path stage of :data:`parvo.shading.programs.phong`, or None."""
-    return _stage(PHONG, u, layout)
+def _hook(program, name):
+    def hook(u, layout):
+        return _stage(program, u, layout)
+
+    hook.__name__ = hook.__qualname__ = f"{name}_visible"
+    hook.__doc__ = f"The compiled stage of :data:`parvo.shading.programs.{name}`, or None."
+    return hook
 
 
-def gouraud_visible(u, layout):
-    """The compiled stage of :data:`~parvo.shading.programs.gouraud` and ``flat``, or None."""
-    return _stage(GOURAUD, u, layout)
-
-
-def toon_visible(u, layout):
-    """The compiled stage of :data:`parvo.shading.programs.toon`, or None."""
-    return _stage(TOON, u, layout)
-
-
-def gooch_visible(u, layout):
-    """The compiled stage of :data:`parvo.shading.programs.gooch`, or None."""
-    return _stage(GOOCH, u, layout)
-
-
-def faceted_visible(u, layout):
-    """The compiled stage of :data:`parvo.shading.programs.faceted`, or None."""
-    return _stage(FACETED, u, layout)
-
-
-def unlit_visible(u, layout):
-    """The compiled stage of :data:`parvo.shading.programs.unlit`, or None."""
-    return _stage(UNLIT, u, layout)
+phong_visible = _hook(PHONG, "phong")
+faceted_visible = _hook(FACETED, "faceted")
+gouraud_visible = _hook(GOURAUD, "gouraud")  # and flat: the same shader, flat light
+toon_visible = _hook(TOON, "toon")
+gooch_visible = _hook(GOOCH, "gooch")
+unlit_visible = _hook(UNLIT, "unlit")
