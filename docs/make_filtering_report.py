@@ -581,7 +581,7 @@ def write_report(path, rel, args, hz, results, check, timings, agree, stripes, a
                 f"{fmt(ps['aniso4'])} for 4, {fmt(ps['trilinear'])} for trilinear and "
                 f"{fmt(ps['ewa'])} for EWA.")
         add("\nThe anisotropic rows above include this behaviour as parvo has it today "
-            "(`sample_2d` in `parvo/_kernels/sampling.py`: `if n <= 1 or lam <= 0.0`).\n")
+            "(`sample_fragment` in `parvo/_kernels/sampling.py`).\n")
 
     add("## Debug views\n")
     add("Computed from the same 2 x 2 quads the sampler uses (`parvo.textures.filters`), on the "
