@@ -4,8 +4,6 @@ The colour buffer holds values in [0, 1] like GL's normalized (UNORM) buffers: t
 colour is clamped before blending and the blended result is clamped again (§17.3.6).
 """
 
-import math
-
 import numpy as np
 from numba import njit, prange
 
@@ -138,21 +136,26 @@ def fragment_ops(color, depth, qx, qy, qmask, q0, q1, rgba, kill, frag_z, depth_
 def to_unorm8(color, out):
     """out (H, W, 4) uint8, top row first = round(color * 255) of the window-oriented buffer.
 
-    floor(c * 255 + 1/2) in float64, as GL converts to RGBA8 (and as NumPy would).
+    floor(c * 255 + 1/2) in float64, as GL converts to RGBA8 (and as NumPy would). Both
+    buffers are C-contiguous; each row is one flat loop, which vectorizes.
     """
-    H, W = color.shape[0], color.shape[1]
+    H = color.shape[0]
     for y in prange(H):
-        for x in range(W):
-            for c in range(4):
-                out[H - 1 - y, x, c] = np.uint8(math.floor(np.float64(color[y, x, c]) * 255.0
-                                                           + 0.5))
+        src = color[y].ravel()
+        dst = out[H - 1 - y].ravel()
+        for i in range(src.shape[0]):
+            dst[i] = np.uint8(np.int64(np.floor(np.float64(src[i]) * 255.0 + 0.5)))
 
 
 @njit(cache=True, parallel=True, nogil=True)
 def fill_color(color, value):
     """color[y, x] = value (4,) at every pixel (glClear of the colour buffer)."""
     H, W = color.shape[0], color.shape[1]
+    r, g, b, a = value[0], value[1], value[2], value[3]
     for y in prange(H):
+        row = color[y].ravel()
         for x in range(W):
-            for c in range(4):
-                color[y, x, c] = value[c]
+            row[4 * x] = r
+            row[4 * x + 1] = g
+            row[4 * x + 2] = b
+            row[4 * x + 3] = a
