@@ -83,7 +83,7 @@ def clip_triangles(position, varyings, modes, triangles, viewport):
     g = guard_band(viewport)
     # Classify with outcodes; triangles with a non-finite vertex are dropped and counted
     # (GL leaves them undefined).
-    cls = _k.classify_triangles(_k.outcodes(position, g, W_EPSILON), triangles)
+    cls = _k.classify_triangles(position, g, W_EPSILON, triangles)
     counts = np.bincount(cls, minlength=4)
     n_nonfinite, n_outside = int(counts[_k.NONFINITE]), int(counts[_k.OUTSIDE])
     if counts[_k.INSIDE] == len(triangles):

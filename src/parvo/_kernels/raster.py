@@ -12,6 +12,8 @@ pixel centre, divided by twice the area, is vertex k's window-space barycentric 
 import numpy as np
 from numba import njit, prange
 
+from .clip import SERIAL_BELOW
+
 SUBPIXEL_BITS = 8
 ONE = 1 << SUBPIXEL_BITS
 HALF = ONE >> 1
@@ -38,7 +40,32 @@ def _owns_edge(xa, ya, xb, yb):
     return dy < 0 or (dy == 0 and xb - xa > 0)
 
 
+@njit(cache=True, inline="always")
+def _window(pos, v, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y):
+    w = 1.0 / np.float64(pos[v, 3])
+    x = (np.float64(pos[v, 0]) * w + 1.0) * (vw * 0.5) + vx
+    y = (np.float64(pos[v, 1]) * w + 1.0) * (vh * 0.5) + vy
+    xw[v] = x
+    yw[v] = y
+    zw[v] = (np.float64(pos[v, 2]) * w * (zf - zn) + (zf + zn)) * 0.5
+    iw[v] = w
+    # Vertices behind the guard band never reach here (clipping), so this fits easily.
+    X[v] = np.int64(np.floor(x * ONE + 0.5))
+    Y[v] = np.int64(np.floor(y * ONE + 0.5))
+
+
 @njit(cache=True, parallel=True, nogil=True)
+def _window_parallel(pos, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y):
+    for v in prange(pos.shape[0]):
+        _window(pos, v, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y)
+
+
+@njit(cache=True, nogil=True)
+def _window_serial(pos, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y):
+    for v in range(pos.shape[0]):
+        _window(pos, v, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y)
+
+
 def window_coords(pos, vx, vy, vw, vh, zn, zf):
     """Perspective divide and viewport transform (§13.8) of every vertex, once.
 
@@ -46,24 +73,10 @@ def window_coords(pos, vx, vy, vw, vh, zn, zf):
     fixed point (round to nearest).
     """
     V = pos.shape[0]
-    xw = np.empty(V)
-    yw = np.empty(V)
-    zw = np.empty(V)
-    iw = np.empty(V)
-    X = np.empty(V, np.int64)
-    Y = np.empty(V, np.int64)
-    for v in prange(V):
-        w = 1.0 / np.float64(pos[v, 3])
-        x = (np.float64(pos[v, 0]) * w + 1.0) * (vw * 0.5) + vx
-        y = (np.float64(pos[v, 1]) * w + 1.0) * (vh * 0.5) + vy
-        xw[v] = x
-        yw[v] = y
-        zw[v] = (np.float64(pos[v, 2]) * w * (zf - zn) + (zf + zn)) * 0.5
-        iw[v] = w
-        # Vertices behind the guard band never reach here (clipping), so this fits easily.
-        X[v] = np.int64(np.floor(x * ONE + 0.5))
-        Y[v] = np.int64(np.floor(y * ONE + 0.5))
-    return xw, yw, zw, iw, X, Y
+    out = tuple(np.empty(V) for _ in range(4)) + (np.empty(V, np.int64), np.empty(V, np.int64))
+    run = _window_serial if V < SERIAL_BELOW else _window_parallel
+    run(pos, vx, vy, vw, vh, zn, zf, *out)
+    return out
 
 
 @njit(cache=True, inline="always")
