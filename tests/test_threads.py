@@ -66,3 +66,25 @@ def test_a_shader_error_in_one_chunk_propagates_and_draws_nothing(threads):
 def test_bad_thread_counts_are_refused(bad):
     with pytest.raises(parvo.ParvoError, match="number of threads"):
         parvo.set_num_threads(bad)
+
+
+def test_a_shader_may_draw_while_parvo_runs_it_on_its_threads(threads):
+    """A draw made from inside a shader chunk runs on that thread: no waiting on the pool."""
+    from parvo.shading import Material, programs, uniforms
+    from parvo.scene import uv_sphere
+    from parvo import transforms as T
+
+    parvo.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    sphere = uv_sphere(8, 4)
+    u = uniforms(T.look_at((0, 0, 3), (0, 0, 0), (0, 1, 0)), T.perspective(50, 1, 0.1, 10),
+                 material=Material())
+    inner = []
+
+    def draws_too(f, u_):
+        fb = parvo.Framebuffer(16, 16).clear()
+        parvo.draw(fb, programs.phong, sphere.attributes, sphere.indices, u, depth_test="less")
+        inner.append(fb.color.sum())
+        return np.ones((len(f), 4), np.float32)
+
+    _scene(draws_too)
+    assert len(inner) > 1 and all(s > 0 for s in inner)

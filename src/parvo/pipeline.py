@@ -180,6 +180,17 @@ def get_num_threads():
 _POOL = {}
 
 
+def pool_threads():
+    """How many of parvo's pool threads a piece of work may use: the thread count, or 1 from
+    inside a pool thread (a draw made by a shader that parvo is running), which must not wait
+    on the pool it is part of."""
+    import threading
+
+    if threading.current_thread().name.startswith("parvo"):
+        return 1
+    return get_num_threads()
+
+
 def thread_pool(threads):
     """A pool of ``threads`` Python threads, made once, for work that releases the GIL."""
     if threads not in _POOL:
@@ -197,7 +208,7 @@ def _shader_threads(chunks):
     """
     import numba
 
-    n = min(numba.get_num_threads(), chunks)
+    n = min(pool_threads(), chunks)
     if n <= 1:
         return 1
     try:

@@ -13,7 +13,7 @@ a constant or a texture (specular and emission constant).
 
 import numpy as np
 
-from ..pipeline import get_num_threads, thread_pool
+from ..pipeline import pool_threads, thread_pool
 from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT,
                               shade_visible)
 from ..textures import Texture
@@ -104,7 +104,7 @@ def _stage(program, u, layout):
                           setup.bary, setup.front, clipped.varyings, *args, framebuffer.color,
                           state.color_mask, counts)
 
-        threads = get_num_threads()
+        threads = pool_threads()
         if threads == 1:
             lanes(0, 1)
         else:
