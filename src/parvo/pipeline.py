@@ -79,7 +79,8 @@ def draw(framebuffer, program, attributes, indices=None, uniforms=None, *, depth
     """
     # Check everything before drawing anything.
     if not isinstance(framebuffer, Framebuffer):
-        raise ParvoError(f"framebuffer must be a parvo.Framebuffer, got {type(framebuffer).__name__}")
+        raise ParvoError(f"framebuffer must be a parvo.Framebuffer, got "
+                         f"{type(framebuffer).__name__}")
     if not isinstance(program, Program):
         raise ParvoError(f"program must be a parvo.Program, got {type(program).__name__}")
     state = make_state(framebuffer.size, depth_test, depth_mask, cull_face, front_face, blend,

@@ -1,8 +1,11 @@
-"""Lighting kernels behind :mod:`parvo.shading.models`: one fragment (or vertex) at a time.
+"""Lighting kernels behind :mod:`parvo.shading.models` and the compiled built-in programs.
 
 Every operation is float32, in the order the NumPy formulas of :mod:`parvo.shading.models`
 write it, so a NumPy shader calling :func:`parvo.shading.lighting` and the compiled shading of
-the built-in programs (:mod:`parvo._kernels.shade`) give the same bits.
+the built-in programs (:mod:`parvo._kernels.shade`) give the same bits. Points come in
+structure-of-arrays buffers ((3, n) positions and normals) and are lit stage by stage, each
+stage a simple loop over the points, so the long chains of square roots and divisions of many
+points overlap.
 
 Powers are ``pow`` in float64 rounded to float32: correctly rounded in practice and the same
 on every CPU (NumPy's float32 ``power`` depends on the SIMD extensions it finds).
@@ -34,16 +37,16 @@ def pow32(x, s):
     return np.float32(math.pow(np.float64(max0(x)), np.float64(s)))
 
 
-@njit(cache=True, error_model="numpy")
-def normalize3(x, y, z):
-    """v / |v| as normalize_rows computes it; 0 for |v| <= 1e-30 or NaN."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _unit(x, y, z):
+    """(v / |v|, |v|) as normalize_rows computes them: v / |v| is 0 for |v| <= 1e-30 or NaN."""
     s = x * x
     s += y * y
     s += z * z
     length = np.float32(math.sqrt(s))
-    if length > _TINY:
-        return x / length, y / length, z / length
-    return _ZERO, _ZERO, _ZERO
+    ok = length > _TINY
+    return (x / length if ok else _ZERO, y / length if ok else _ZERO,
+            z / length if ok else _ZERO, length)
 
 
 @njit(cache=True, error_model="numpy")
@@ -54,104 +57,25 @@ def dot3(ax, ay, az, bx, by, bz):
     return s
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def light_point(px, py, pz, nx, ny, nz, ambient, kind, position, to_light, spot_direction,
-                color, attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
-                out):
-    """:func:`parvo.shading.lighting` at one point: out[0:3] diffuse, out[3:6] specular.
-
-    ``(px, py, pz)`` eye-space position, ``(nx, ny, nz)`` normal (normalized here), float32.
-    """
-    nx, ny, nz = normalize3(nx, ny, nz)
-    if local_viewer:
-        vx, vy, vz = normalize3(-px, -py, -pz)
-    else:
-        vx, vy, vz = _ZERO, _ZERO, _ONE
-    d0, d1, d2 = ambient[0], ambient[1], ambient[2]
-    s0, s1, s2 = _ZERO, _ZERO, _ZERO
-    for i in range(kind.shape[0]):
-        if kind[i] == 0:
-            lx, ly, lz = to_light[i, 0], to_light[i, 1], to_light[i, 2]
-            falloff = _ONE
-        else:
-            tx = position[i, 0] - px
-            ty = position[i, 1] - py
-            tz = position[i, 2] - pz
-            dist = np.float32(math.sqrt(dot3(tx, ty, tz, tx, ty, tz)))
-            lx, ly, lz = normalize3(tx, ty, tz)
-            a = attenuation[i, 0] + attenuation[i, 1] * dist + attenuation[i, 2] * dist * dist
-            if not (a >= _TINY or a != a):
-                a = _TINY
-            falloff = _ONE / a
-            if kind[i] == 2:
-                cos_axis = -dot3(lx, ly, lz, spot_direction[i, 0], spot_direction[i, 1],
-                                 spot_direction[i, 2])
-                if cos_axis >= cos_cutoff[i]:
-                    falloff = falloff * pow32(cos_axis, exponent[i])
-                else:
-                    falloff = falloff * _ZERO
-            if not dist > _ZERO:
-                falloff = _ZERO
-        n_dot_l = dot3(nx, ny, nz, lx, ly, lz)
-        k = falloff * max0(n_dot_l)
-        d0 += k * color[i, 0]
-        d1 += k * color[i, 1]
-        d2 += k * color[i, 2]
-        spec = _ZERO
-        if n_dot_l > _ZERO:
-            if phong_model:
-                # r = reflect(-l, n) = i - 2 (n . i) n with i = -l.
-                ix, iy, iz = -lx, -ly, -lz
-                t = _TWO * dot3(nx, ny, nz, ix, iy, iz)
-                rx, ry, rz = ix - t * nx, iy - t * ny, iz - t * nz
-                spec = pow32(dot3(rx, ry, rz, vx, vy, vz), shininess)
-            else:
-                hx, hy, hz = normalize3(lx + vx, ly + vy, lz + vz)
-                spec = pow32(dot3(nx, ny, nz, hx, hy, hz), shininess)
-        k = falloff * spec
-        s0 += k * color[i, 0]
-        s1 += k * color[i, 1]
-        s2 += k * color[i, 2]
-    out[0], out[1], out[2] = d0, d1, d2
-    out[3], out[4], out[5] = s0, s1, s2
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def lighting_rows(p, n, ambient, kind, position, to_light, spot_direction, color, attenuation,
-                  cos_cutoff, exponent, shininess, phong_model, local_viewer, diffuse, specular):
-    """:func:`light_point` for every row: p, n (F, 3) float32; shininess (1,) or (F,)."""
-    out = np.empty(6, np.float32)
-    per_row = shininess.shape[0] > 1
-    for f in range(p.shape[0]):
-        light_point(p[f, 0], p[f, 1], p[f, 2], n[f, 0], n[f, 1], n[f, 2], ambient, kind,
-                    position, to_light, spot_direction, color, attenuation, cos_cutoff, exponent,
-                    shininess[f] if per_row else shininess[0], phong_model, local_viewer, out)
-        for c in range(3):
-            diffuse[f, c] = out[c]
-            specular[f, c] = out[3 + c]
+@njit(cache=True, inline="always")
+def _at(a, i):
+    """a[i] of a per-point array, or a[0] of a (1,) one (a constant)."""
+    return a[i] if a.shape[0] > 1 else a[0]
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
 def pow_rows(x, s, out):
     """out[i] = pow32(x[i], s[i]) (s (1,) or like x)."""
-    per_row = s.shape[0] > 1
     for i in range(x.shape[0]):
-        out[i] = pow32(x[i], s[i] if per_row else s[0])
+        out[i] = pow32(x[i], _at(s, i))
 
 
 @njit(cache=True, error_model="numpy")
 def _normalize_into(count, src, sign, dst):
-    """dst[:, i] = normalize3(sign * src[:, i]) for i < count (a loop that vectorizes)."""
+    """dst[:, i] = normalize(sign * src[:, i]) for i < count (a loop that vectorizes)."""
     for i in range(count):
-        x, y, z = sign * src[0, i], sign * src[1, i], sign * src[2, i]
-        s = x * x
-        s += y * y
-        s += z * z
-        length = np.float32(math.sqrt(s))
-        ok = length > _TINY
-        dst[0, i] = x / length if ok else _ZERO
-        dst[1, i] = y / length if ok else _ZERO
-        dst[2, i] = z / length if ok else _ZERO
+        dst[0, i], dst[1, i], dst[2, i], _ = _unit(sign * src[0, i], sign * src[1, i],
+                                                   sign * src[2, i])
 
 
 @njit(cache=True, error_model="numpy")
@@ -176,15 +100,7 @@ def _light_vectors(li, count, P, kind, position, to_light, spot_direction, atten
         return
     qx, qy, qz = position[li, 0], position[li, 1], position[li, 2]
     for i in range(count):
-        tx, ty, tz = qx - P[0, i], qy - P[1, i], qz - P[2, i]
-        s = tx * tx
-        s += ty * ty
-        s += tz * tz
-        dist = np.float32(math.sqrt(s))  # also the length normalize3 divides by
-        ok = dist > _TINY
-        T[3, i] = tx / dist if ok else _ZERO
-        T[4, i] = ty / dist if ok else _ZERO
-        T[5, i] = tz / dist if ok else _ZERO
+        T[3, i], T[4, i], T[5, i], dist = _unit(qx - P[0, i], qy - P[1, i], qz - P[2, i])
         a = kc + kl * dist + kq * dist * dist
         a = a if (a >= _TINY or a != a) else _TINY
         T[6, i] = _ONE / a
@@ -222,15 +138,7 @@ def _specular_base(count, Nn, phong_model, T):
             rx, ry, rz = ix - t * Nn[0, i], iy - t * Nn[1, i], iz - t * Nn[2, i]
             T[8, i] = dot3(rx, ry, rz, T[0, i], T[1, i], T[2, i])
         else:
-            hx, hy, hz = T[3, i] + T[0, i], T[4, i] + T[1, i], T[5, i] + T[2, i]
-            s = hx * hx
-            s += hy * hy
-            s += hz * hz
-            length = np.float32(math.sqrt(s))
-            ok = length > _TINY
-            hx = hx / length if ok else _ZERO
-            hy = hy / length if ok else _ZERO
-            hz = hz / length if ok else _ZERO
+            hx, hy, hz, _ = _unit(T[3, i] + T[0, i], T[4, i] + T[1, i], T[5, i] + T[2, i])
             T[8, i] = dot3(Nn[0, i], Nn[1, i], Nn[2, i], hx, hy, hz)
 
 
@@ -238,12 +146,10 @@ def _specular_base(count, Nn, phong_model, T):
 def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, color,
                 attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S,
                 T):
-    """:func:`light_point` for points 0 .. count - 1 of structure-of-arrays buffers.
+    """:func:`parvo.shading.lighting` at points 0 .. count - 1.
 
-    The same float32 operations per point, arranged stage by stage over all points, so that
-    each stage is a simple loop (vectorized, or at least free of one point's long chain of
-    square roots and divisions). P, Nn (3, cap) positions and normals (Nn is normalized in
-    place); D, S (3, cap) get the diffuse and specular light; T (9, cap) is scratch.
+    P, Nn (3, cap) positions and normals (Nn is normalized in place); shininess (1,) or one
+    per point; D, S (3, cap) get the diffuse and specular light; T (9, cap) is scratch.
     """
     _normalize_into(count, Nn, _ONE, Nn)
     _view_vectors(count, P, local_viewer, T)
@@ -258,7 +164,7 @@ def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
             D[0, i] += k * cr
             D[1, i] += k * cg
             D[2, i] += k * cb
-            spec = pow32(T[8, i], shininess) if T[7, i] > _ZERO else _ZERO
+            spec = pow32(T[8, i], _at(shininess, i)) if T[7, i] > _ZERO else _ZERO
             k = T[6, i] * spec
             S[0, i] += k * cr
             S[1, i] += k * cg
@@ -298,7 +204,7 @@ def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, 
             D[2, i] += band * cb
             on = False
             if T[7, i] > _ZERO:
-                on = T[6, i] * pow32(T[8, i], shininess) > threshold
+                on = T[6, i] * pow32(T[8, i], _at(shininess, i)) > threshold
             k = _ONE if on else _ZERO
             S[0, i] += k * cr
             S[1, i] += k * cg
@@ -334,7 +240,7 @@ def gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, color
             k_cool = cool[c] + alpha * B[c, i]
             k_warm = warm[c] + beta * B[c, i]
             D[c, i] = t * k_warm + u * k_cool
-        s = pow32(T[8, i], shininess) if T[7, i] > _ZERO else _ZERO
+        s = pow32(T[8, i], _at(shininess, i)) if T[7, i] > _ZERO else _ZERO
         S[0, i] = (specular[0] * cr) * s
         S[1, i] = (specular[1] * cg) * s
         S[2, i] = (specular[2] * cb) * s

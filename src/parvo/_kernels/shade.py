@@ -1,4 +1,4 @@
-"""Compiled fragment stage of the built-in Phong program, fused with interpolation and writes.
+"""Compiled fragment stage of the built-in programs, fused with interpolation and writes.
 
 For an opaque draw, after visibility is resolved, one pass over the visibility buffer does
 what the NumPy path does in several: form each 2x2 quad (as :func:`raster.visible_quads`),
@@ -43,11 +43,12 @@ def _smooth(var, v0, v1, v2, p0, p1, p2, c):
 
 
 @njit(cache=True, nogil=True)
-def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
-                  toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
-                  emission, ambient, kind, position, to_light, spot_direction, lcolor,
-                  attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
-                  two_sided, bands, threshold, gooch, color, cmask, counts):
+def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, cols, flat,
+                  textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
+                  base_color, specular, emission, ambient, kind, position, to_light,
+                  spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
+                  phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
+                  counts):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
     ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
@@ -57,8 +58,8 @@ def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, co
     specular_light, back_diffuse_light, back_specular_light (those the program does not read
     are ignored); ``flat``: the light varyings are flat (the provoking vertex ``prov[t]``).
     The base colour is the texture ``tdata...`` when ``textured``, else ``base_color`` (4,);
-    ``specular``, ``emission`` (3,) constants. ``counts`` (LANES, 2) gets the quads and
-    fragments shaded.
+    ``specular``, ``emission`` (3,) constants; ``shininess`` (1,). ``counts`` (LANES, 2) gets
+    the quads and fragments shaded.
 
     Does lanes lane0, lane0 + step, ... of the LANES: call it from ``step`` threads with
     lane0 = 0 .. step - 1 (it releases the GIL) to use them all. A Python thread pool rather
@@ -174,6 +175,7 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
     base, q = tlevels[0], tlevels[1]
     wb, hb = tws[base], ths[base]
     max_aniso = tparams[3] if tcodes[0] >= 2 else 1.0
+    faceted = program == FACETED
     nq = 0
     count = 0
     qy = 2 * by
@@ -188,8 +190,8 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
             nq += 1
             v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
             # Perspective-correct weights of the pixels needed: 0, 1, 2 for the level of
-            # detail when textured, and the covered ones (interpolate_quads' arithmetic).
-            faceted = program == FACETED
+            # detail when textured, all four for faceted's derivatives, and the covered ones
+            # (interpolate_quads' arithmetic).
             for m in range(4):
                 if (textured and m < 3) or bits >> m & 1 or faceted:
                     l0, l1, l2 = barycentrics(bary, t, qx + (m & 1), qy + (m >> 1))

@@ -6,9 +6,10 @@ compiled pass (interpolation, the fragment shader and the colour writes fused), 
 it does not cover the case, and the NumPy shaders run instead. The result is the same bit for
 bit either way (``tests/test_compiled.py`` checks it); only the speed differs.
 
-Covered: the ``phong``, ``faceted``, ``toon`` and ``gooch`` programs (either specular model, any lights, one- or
-two-sided lighting, local or infinite viewer), ``gouraud``, ``flat`` and ``unlit``, each with a base colour that is
-a constant or a texture (specular and emission constant).
+Covered: every built-in program (``phong``, ``faceted``, ``toon`` and ``gooch`` with either
+specular model, any lights, one- or two-sided lighting, local or infinite viewer; ``gouraud``,
+``flat`` and ``unlit``), each with a base colour that is a constant or a texture (specular and
+emission constant).
 """
 
 import numpy as np
@@ -28,30 +29,29 @@ _NO_TEXTURE = (np.zeros((1, 4), np.float32), np.zeros(1, np.int64), np.ones(1, n
                np.zeros(4, np.float64), np.zeros(4, np.float32))
 
 
+#: The light the vertex processor passes to gouraud's and flat's fragment shader.
+LIGHT_VARYINGS = ("diffuse_light", "specular_light", "back_diffuse_light",
+                  "back_specular_light")
+# The varyings the kernel reads, in the order of its ``cols`` (uv 2 wide, the others 3).
+_SLOTS = ("eye_position", "eye_normal", "uv") + LIGHT_VARYINGS
+
+
 def _columns(layout, needs):
-    """Column starts of the named varyings (name, width, interpolation code), or None."""
+    """``cols`` for the kernel: the column start of each slot in ``needs`` (a dict name ->
+    interpolation code), 0 for the others; None if a needed varying is missing, of another
+    width or interpolated otherwise."""
     fields = {name: (start, width) for name, start, width, _ in layout.fields}
     cols = []
-    for name, width, mode in needs:
-        if name not in fields or fields[name][1] != width:
-            return None
-        start = fields[name][0]
-        if np.any(layout.modes[start : start + width] != mode):
+    for name in _SLOTS:
+        if name not in needs:
+            cols.append(0)
+            continue
+        start, width = fields.get(name, (0, 0))
+        if width != (2 if name == "uv" else 3) or \
+                np.any(layout.modes[start : start + width] != needs[name]):
             return None
         cols.append(start)
-    return cols
-
-
-def _texture_arrays(tex):
-    tex._check_complete()
-    data, offs, ws, hs = tex.packed()
-    st = tex.state
-    return (data, offs, ws, hs, np.array([tex.base_level, tex.q], np.int64), st.codes(),
-            st.params(), tex.border())
-
-
-_LIGHT_FIELDS = ("diffuse_light", "specular_light", "back_diffuse_light",
-                 "back_specular_light")
+    return np.array(cols, np.int64)
 
 
 def _stage(program, u, layout):
@@ -66,32 +66,26 @@ def _stage(program, u, layout):
     if isinstance(m.specular, Texture) or isinstance(m.emission, Texture):
         return None
     textured = isinstance(m.base_color, Texture)
-    uv = [("uv", 2, 0)] if textured else []
+    needs = {"uv": 0} if textured else {}
     flat = False
     if program == FACETED:
-        cols = _columns(layout, [("eye_position", 3, 0)] + uv)
-        cols = None if cols is None else cols[:1] + [0] + (cols[1:] or [0]) + [0] * 4
+        needs.update(eye_position=0)
     elif lit:
-        cols = _columns(layout, [("eye_position", 3, 0), ("eye_normal", 3, 0)] + uv)
-        cols = None if cols is None else cols[:2] + (cols[2:] or [0]) + [0] * 4
+        needs.update(eye_position=0, eye_normal=0)
     elif program == GOURAUD:
-        light_modes = {layout.modes[start] for name, start, _, _ in layout.fields
-                       if name in _LIGHT_FIELDS}
-        flat = light_modes == {1}
-        mode = 1 if flat else 0
-        cols = _columns(layout, uv + [(name, 3, mode) for name in _LIGHT_FIELDS])
-        cols = None if cols is None else [0, 0] + (cols[:1] if textured else [0]) + cols[-4:]
-    else:
-        cols = _columns(layout, uv)
-        cols = None if cols is None else [0, 0] + (cols or [0]) + [0] * 4
+        # gouraud's light varyings are smooth, flat's are flat (the provoking vertex's).
+        modes = {layout.modes[start] for name, start, _, _ in layout.fields
+                 if name in LIGHT_VARYINGS}
+        flat = modes == {1}
+        needs.update({name: 1 if flat else 0 for name in LIGHT_VARYINGS})
+    cols = _columns(layout, needs)
     if cols is None:
         return None
-    cols = np.array(cols, np.int64)
-    tex = _texture_arrays(m.base_color) if textured else _NO_TEXTURE
+    tex = m.base_color.sampler_arrays() if textured else _NO_TEXTURE
     base = np.zeros(4, np.float32) if textured else m.base_color
     args = (cols, flat, textured, *tex, base, m.specular, m.emission, *light_arrays(lights),
-            np.float32(m.shininess), m.specular_model == "phong", bool(_get(u, "local_viewer")),
-            bool(_get(u, "two_sided")), int(_get(u, "toon_bands")),
+            np.array([m.shininess], np.float32), m.specular_model == "phong",
+            bool(_get(u, "local_viewer")), bool(_get(u, "two_sided")), int(_get(u, "toon_bands")),
             np.float32(_get(u, "toon_specular_threshold")),
             np.array([_get(u, name) for name in ("gooch_blue", "gooch_yellow", "gooch_alpha",
                                                  "gooch_beta")], np.float32))

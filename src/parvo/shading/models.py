@@ -20,7 +20,7 @@ ambient term only).
 
 import numpy as np
 
-from .._kernels.lighting import light_batch, lighting_rows, pow_rows
+from .._kernels.lighting import light_batch, pow_rows
 from .._kernels.vector import dot_rows, normalize_rows
 
 from ..errors import ShapeError, StateError
@@ -210,21 +210,14 @@ def lighting(lights, position, normal, shininess=32.0, specular_model="blinn_pho
         raise ShapeError(f"shininess must be a number or an ({len(p)},) array, got shape "
                          f"{s.shape}")
     # Compiled (parvo._kernels.lighting): normalize n, then for each light l, its falloff f,
-    # n . l and the specular term, summed as written above.
-    phong_model, local = specular_model == "phong", bool(local_viewer)
-    if s.shape == (1,):
-        # Stage by stage over all the points, in structure-of-arrays buffers.
-        F = len(p)
-        P, N = np.ascontiguousarray(p.T), n.T.copy()  # N is normalized in place
-        D, S = np.empty((3, F), np.float32), np.empty((3, F), np.float32)
-        light_batch(F, P, N, *light_arrays(lights), s[0], phong_model, local, D, S,
-                    np.empty((9, F), np.float32))
-        return np.ascontiguousarray(D.T), np.ascontiguousarray(S.T)
-    diffuse = np.empty(p.shape, np.float32)
-    specular = np.empty(p.shape, np.float32)
-    lighting_rows(np.ascontiguousarray(p), np.ascontiguousarray(n), *light_arrays(lights),
-                  np.ascontiguousarray(s), phong_model, local, diffuse, specular)
-    return diffuse, specular
+    # n . l and the specular term, summed as written above, stage by stage over the points.
+    F = len(p)
+    P, N = np.ascontiguousarray(p.T), n.T.copy()  # N is normalized in place
+    D, S = np.empty((3, F), np.float32), np.empty((3, F), np.float32)
+    light_batch(F, P, N, *light_arrays(lights), np.ascontiguousarray(s),
+                specular_model == "phong", bool(local_viewer), D, S,
+                np.empty((9, F), np.float32))
+    return np.ascontiguousarray(D.T), np.ascontiguousarray(S.T)
 
 
 def light_arrays(lights):

@@ -45,8 +45,8 @@ from ..errors import ShapeError, StateError
 from ..interpolation import dFdx, dFdy
 from ..program import Program
 from .lights import EyeLights, pack_lights
-from .compiled import (faceted_visible, gooch_visible, gouraud_visible, phong_visible,
-                       toon_visible, unlit_visible)
+from .compiled import (LIGHT_VARYINGS, faceted_visible, gooch_visible, gouraud_visible,
+                       phong_visible, toon_visible, unlit_visible)
 from .materials import as_material
 from .models import each_light, lighting, normalize, dot, blinn_phong, phong as phong_term
 
@@ -374,7 +374,8 @@ def gooch_fragment(f, u):
     ed., §5.1) put the warm tone where l . n = 1, facing the light, and so does parvo.
 
     Tone shading uses one light, the first non-ambient light (its colour and attenuation are
-    ignored, as in the paper); without one, a headlight l = (0, 0, 1). The highlight is the material's specular model with that light.
+    ignored, as in the paper); without one, a headlight l = (0, 0, 1). The highlight is the
+    material's specular model with that light.
     """
     m, base, specular, emission = _surface(f, u)
     p = f.eye_position
@@ -400,9 +401,6 @@ def gooch_fragment(f, u):
 # The programs
 # ---------------------------------------------------------------------------------------------
 
-_LIGHT_VARYINGS = ("diffuse_light", "specular_light", "back_diffuse_light",
-                   "back_specular_light")
-
 unlit = ShadingProgram("unlit", unlit_vertex, unlit_fragment, """Unlit: the material's base
 colour (plus emission), textured or not. No lighting anywhere in the pipeline.""",
                        compiled=unlit_visible)
@@ -413,7 +411,7 @@ qualifier gives the whole triangle the light of its provoking vertex (the last o
 default): one colour per face. The face's colour is therefore that of its last vertex, not of
 its plane; :data:`faceted` lights each face with its true plane normal instead. Textured
 material channels still vary across the face (they multiply the flat light per fragment).""",
-                      qualifiers={name: "flat" for name in _LIGHT_VARYINGS},
+                      qualifiers={name: "flat" for name in LIGHT_VARYINGS},
                       compiled=gouraud_visible)
 
 faceted = ShadingProgram("faceted", faceted_vertex, faceted_fragment, """Faceted shading:

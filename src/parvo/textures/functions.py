@@ -43,13 +43,8 @@ def _per_fragment(value, n, name, what):
 
 
 def _run(sampler, st, mode, grads, lods, bias):
-    data, offs, ws, hs = sampler.packed()
-    sampler._check_complete()
-    st_ = sampler.state
     out = np.empty((len(st), 4), np.float32)
-    _k.sample_2d(data, offs, ws, hs, np.array([sampler.base_level, sampler.q], np.int64),
-                 st_.codes(), st_.params(), sampler.border(), st, mode, grads, lods,
-                 bias, out)
+    _k.sample_2d(*sampler.sampler_arrays(), st, mode, grads, lods, bias, out)
     return out
 
 

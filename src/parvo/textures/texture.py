@@ -291,6 +291,14 @@ class Texture:
             self._packed = (data, offs.astype(np.int64), ws, hs)
         return self._packed
 
+    def sampler_arrays(self):
+        """What the filtering kernels take: data, offs, ws, hs (:meth:`packed`), levels
+        (base_level, q), the sampler's codes and params, and the border colour."""
+        self._check_complete()
+        data, offs, ws, hs = self.packed()
+        return (data, offs, ws, hs, np.array([self.base_level, self.q], np.int64),
+                self.state.codes(), self.state.params(), self.border())
+
     def __repr__(self):
         return (f"Texture({self.width}x{self.height}, {self.channels} channels, "
                 f"{len(self.levels)} levels, min_filter={self.state.min_filter!r}, "
