@@ -74,6 +74,35 @@ def test_blinn_phong_specular():
     np.testing.assert_allclose(shading.blinn_phong(n, l, v, 16.0), [expect], rtol=1e-6)
 
 
+def test_specular_power_is_float64_pow_rounded_to_float32():
+    # Whole exponents take a shortcut (repeated squaring, kept only where it is certainly
+    # pow's rounding); the result must be pow's bit for bit, for whole and other exponents,
+    # tiny bases (float32 subnormals, underflow) and bases a little over 1.
+    import math
+
+    from parvo.shading.models import _power
+
+    def pow_(v, e):
+        try:
+            return math.pow(max(float(v), 0.0), float(e))
+        except OverflowError:
+            return math.inf
+
+    rng = np.random.default_rng(7)
+    x = np.concatenate([rng.random(20000), 1 - rng.random(5000) * 1e-4,
+                        1 + rng.random(2000) * 0.2, 10.0 ** -rng.uniform(0, 40, 5000),
+                        [0.0, 1.0, 2.0, -0.5, np.nan, 1e-45, 3.0]]).astype(np.float32)
+    for s in (1.0, 2.0, 3.0, 5.0, 16.0, 32.0, 48.0, 64.0, 127.0, 128.0, 1000.0, 1024.0,
+              1025.0, 0.0, 0.5, 16.5, 100.25):
+        got = _power(x, np.float32(s))
+        want = np.array([pow_(v, s) for v in x]).astype(np.float32)
+        assert got.tobytes() == want.tobytes(), s
+    # A per-fragment exponent takes the same path.
+    s = rng.integers(1, 200, len(x)).astype(np.float32)
+    want = np.array([pow_(v, e) for v, e in zip(x, s)]).astype(np.float32)
+    assert _power(x, s).tobytes() == want.tobytes()
+
+
 def test_phong_and_blinn_angles_in_the_plane():
     # With n, l, v coplanar, the angle between r and v is twice that between n and h.
     rng = np.random.default_rng(1)

@@ -31,10 +31,41 @@ def max0(x):
     return x if (x >= _ZERO or x != x) else _ZERO
 
 
+# What the float64 product of n factors may be off by, relative, per factor: each of its
+# n - 1 roundings is within 2^-53 and pow's within about 2^-53 too; 2^-50 leaves 8 times that.
+_POW_SLACK = 2.0 ** -50
+
+
 @njit(cache=True, error_model="numpy")
 def pow32(x, s):
-    """max(x, 0)^s: float64 pow rounded to float32 (x^0 = 1)."""
-    return np.float32(math.pow(np.float64(max0(x)), np.float64(s)))
+    """max(x, 0)^s: float64 pow rounded to float32 (x^0 = 1).
+
+    For a whole exponent 1 <= s <= 1024 and 0 < x <= 2, the power is first formed by repeated
+    squaring in float64, a few multiplications instead of a call to pow. Its rounding to
+    float32 is kept only when it is certain to be pow's: when every value within the error
+    bound of the product rounds to the same float32 (else, about once in 10^7 for shininess
+    50, pow decides). Either way the result is pow's, bit for bit.
+    """
+    xd = np.float64(max0(x))
+    sd = np.float64(s)
+    if 1.0 <= sd <= 1024.0 and sd == math.floor(sd) and 0.0 < xd <= 2.0:
+        y = 1.0
+        b = xd
+        k = np.int64(sd)
+        while True:
+            if k & 1:
+                y *= b
+            k >>= 1
+            if k == 0:
+                break
+            b *= b
+        # Below 2^-1000 a factor may have lost bits to underflow: leave it to pow.
+        if y >= 2.0 ** -1000:
+            e = y * (sd * _POW_SLACK)
+            r = np.float32(y)
+            if np.float32(y - e) == r and np.float32(y + e) == r:
+                return r
+    return np.float32(math.pow(xd, sd))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
