@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..textures.state import MAX_TEXTURE_LOD_BIAS
+from .simd import blend_texel, blend_texels
 
 # Texture coordinates are clamped to this magnitude before floor(), so texel indices always
 # fit in int64 (far beyond any texture size; repeat and mirror modes are unaffected at the
@@ -156,8 +157,8 @@ def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight,
                         weight * f, o0, o1, o2, o3)
 
 
-# filter_level's body inlined where four of them run in one loop (only there: inlining it
-# everywhere makes compiling very slow). Never compiled on its own, so nothing to cache.
+# filter_level's body inlined where it runs in a loop over a quad's fragments (only there:
+# inlining it everywhere makes compiling very slow). Never compiled on its own.
 _filter_level_inline = njit(_nrt=False, inline="always")(
     getattr(filter_level, "py_func", filter_level))
 
@@ -165,12 +166,45 @@ _filter_level_inline = njit(_nrt=False, inline="always")(
 @njit(cache=True, _nrt=False)
 def filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc):
     """acc[m] += weight x :func:`filter_level` at st[m] for the fragments m of a quad with
-    use[m]: four independent filters in one loop, so their chains of operations overlap."""
+    use[m]: the same operations in the same order; where no texel read is the border's, the
+    four channels of each texel are blended together (:mod:`parvo._kernels.simd`)."""
     for m in range(4):
-        if use[m]:
-            acc[m, 0], acc[m, 1], acc[m, 2], acc[m, 3] = _filter_level_inline(
-                data, off, w, h, st[m, 0], st[m, 1], linear, ws, wt, border, weight, acc[m, 0],
-                acc[m, 1], acc[m, 2], acc[m, 3])
+        if not use[m]:
+            continue
+        s, t = st[m, 0], st[m, 1]
+        if linear:
+            u = s * w
+            v = t * h
+            fu = math.floor(u - 0.5)
+            fv = math.floor(v - 0.5)
+            a = (u - 0.5) - fu
+            b = (v - 0.5) - fv
+            i0, j0 = np.int64(fu), np.int64(fv)
+            if ws == 0:
+                i0 = wrap(i0, w, 0)
+                i1 = i0 + 1 if i0 + 1 < w else 0
+            else:
+                i0, i1 = wrap(i0, w, ws), wrap(i0 + 1, w, ws)
+            if wt == 0:
+                j0 = wrap(j0, h, 0)
+                j1 = j0 + 1 if j0 + 1 < h else 0
+            else:
+                j0, j1 = wrap(j0, h, wt), wrap(j0 + 1, h, wt)
+            if min(i0, i1, j0, j1) >= 0:
+                r0, r1 = off + j0 * w, off + j1 * w
+                blend_texels(acc, m, data, r0 + i0, r0 + i1, r1 + i0, r1 + i1,
+                             weight * (1 - a) * (1 - b), weight * a * (1 - b),
+                             weight * (1 - a) * b, weight * a * b)
+                continue
+        else:
+            i = wrap(np.int64(math.floor(s * w)), w, ws)
+            j = wrap(np.int64(math.floor(t * h)), h, wt)
+            if i >= 0 and j >= 0:
+                blend_texel(acc, m, data, off + j * w + i, weight)
+                continue
+        acc[m, 0], acc[m, 1], acc[m, 2], acc[m, 3] = _filter_level_inline(
+            data, off, w, h, s, t, linear, ws, wt, border, weight, acc[m, 0], acc[m, 1],
+            acc[m, 2], acc[m, 3])
 
 
 @njit(cache=True, _nrt=False)
