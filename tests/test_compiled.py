@@ -164,3 +164,49 @@ def test_a_textured_specular_channel_still_renders_the_same_through_the_fallback
     fast, _ = _draw(programs.phong, material, LIGHTS["point"])
     slow, _ = _draw(_plain(programs.phong), material, LIGHTS["point"])
     assert np.array_equal(fast.color, slow.color)
+
+
+def test_vector_operations_are_their_scalar_definitions():
+    # parvo._kernels.simd writes some operations as LLVM vector instructions; compiled, they
+    # must give the bits of their plain Python definitions (what NUMBA_DISABLE_JIT runs).
+    from numba import njit
+
+    from parvo._kernels import simd
+
+    rng = np.random.default_rng(5)
+
+    @njit
+    def weights(b, iw, qx, qy, pw):
+        simd.quad_weights(b[0], b[1], b[2], b[3], b[4], b[5], iw[0], iw[1], iw[2], qx, qy, pw)
+
+    @njit
+    def smooth(pw, a, out, row):
+        simd.quad_smooth(pw, a[0], a[1], a[2], out, row)
+
+    @njit
+    def blend(acc, data, k, w):
+        simd.blend_texels(acc, 1, data, k[0], k[1], k[2], k[3], w[0], w[1], w[2], w[3])
+        simd.blend_texel(acc, 2, data, k[1], w[0])
+
+    for _ in range(200):
+        b = rng.normal(size=6) * 10.0 ** rng.uniform(-4, 2, 6)
+        iw = rng.uniform(0.01, 3.0, 3)
+        qx, qy = (int(v) for v in rng.integers(0, 4096, 2))
+        got, want = np.empty((3, 4)), np.empty((3, 4))
+        weights(b, iw, qx, qy, got)
+        simd.quad_weights(*b, *iw, qx, qy, want)
+        assert got.tobytes() == want.tobytes()
+        a = rng.normal(size=3).astype(np.float32)
+        got32, want32 = np.zeros((3, 4), np.float32), np.zeros((3, 4), np.float32)
+        smooth(got, a, got32, 1)
+        simd.quad_smooth(want, a[0], a[1], a[2], want32, 1)
+        assert got32.tobytes() == want32.tobytes()
+        data = rng.random((16, 4)).astype(np.float32)
+        k = rng.integers(0, 16, 4)
+        w = rng.random(4)
+        acc0 = rng.normal(size=(4, 4))
+        got_acc, want_acc = acc0.copy(), acc0.copy()
+        blend(got_acc, data, k, w)
+        simd.blend_texels(want_acc, 1, data, *k, *w)
+        simd.blend_texel(want_acc, 2, data, k[1], w[0])
+        assert got_acc.tobytes() == want_acc.tobytes()

@@ -95,11 +95,13 @@ def test_specular_power_is_float64_pow_rounded_to_float32():
     for s in (1.0, 2.0, 3.0, 5.0, 16.0, 32.0, 48.0, 64.0, 127.0, 128.0, 1000.0, 1024.0,
               1025.0, 0.0, 0.5, 16.5, 100.25):
         got = _power(x, np.float32(s))
-        want = np.array([pow_(v, s) for v in x]).astype(np.float32)
+        with np.errstate(over="ignore"):  # powers beyond float32 are inf
+            want = np.array([pow_(v, s) for v in x]).astype(np.float32)
         assert got.tobytes() == want.tobytes(), s
     # A per-fragment exponent takes the same path.
     s = rng.integers(1, 200, len(x)).astype(np.float32)
-    want = np.array([pow_(v, e) for v, e in zip(x, s)]).astype(np.float32)
+    with np.errstate(over="ignore"):
+        want = np.array([pow_(v, e) for v, e in zip(x, s)]).astype(np.float32)
     assert _power(x, s).tobytes() == want.tobytes()
 
 

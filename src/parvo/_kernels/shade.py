@@ -10,9 +10,8 @@ and float64 expressions as the NumPy path, so the two give the same bits; a test
 
 Work goes row of 2x2 blocks by row: the covered fragments of a row are gathered into
 structure-of-arrays buffers, then lit stage by stage over the whole row, so the square roots
-and divisions of many fragments overlap instead of waiting on each other. Only what a fragment
-needs is computed: texture coordinates at the three pixels the level of detail uses and at
-covered ones, positions and normals at covered ones.
+and divisions of many fragments overlap instead of waiting on each other. A quad's four pixels
+are interpolated together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
 """
 
 import numpy as np
@@ -20,8 +19,9 @@ from numba import njit
 
 from .lighting import _normalize_into, gooch_batch, light_batch, toon_batch
 from .ops import _clamp01
-from .raster import barycentrics, block_ids, quad_mask
+from .raster import block_ids, quad_mask
 from .sampling import footprint_lod, sample_fragment, sample_quad
+from .simd import quad_smooth, quad_weights
 
 # Rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets rows from the
 # whole height of the image (the costly ones are rarely spread evenly).
@@ -87,8 +87,8 @@ def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat,
     warm = np.array([gooch[1], gooch[1], 0.0], np.float32)
     ids = np.empty(4, np.int64)
     st = np.empty((4, 2))
-    pw = np.empty((4, 3))
-    pq = np.empty((4, 3), np.float32)
+    pw = np.empty((3, 4))
+    Q = np.empty((8, 4), np.float32)
     use = np.empty(4, np.bool_)
     acc = np.empty((4, 4))
     P = np.empty((3, cap), np.float32)
@@ -104,7 +104,7 @@ def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat,
     for by in range(lane, nby, LANES):
         q, count = _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat,
                                textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
-                               tborder, base_color, two_sided, ids, st, pw, pq, use, acc, P,
+                               tborder, base_color, two_sided, ids, st, pw, Q, use, acc, P,
                                Nn, B, SG, XY, D, S)
         nq += q
         nf += count
@@ -162,7 +162,7 @@ def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat,
 @njit(cache=True, error_model="numpy")
 def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
                 toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, two_sided, ids,
-                st, pw, pq, use, acc, P, Nn, B, SG, XY, D, S):
+                st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
     buffers (B base colour, XY pixel; PHONG: P position, Nn normal, SG normal sign; GOURAUD:
     D, S the light of the fragment's side).
@@ -189,25 +189,26 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
             t = ids[k]
             nq += 1
             v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
-            # Perspective-correct weights of the pixels needed: 0, 1, 2 for the level of
-            # detail when textured, all four for faceted's derivatives, and the covered ones
-            # (interpolate_quads' arithmetic).
-            for m in range(4):
-                if (textured and m < 3) or bits >> m & 1 or faceted:
-                    l0, l1, l2 = barycentrics(bary, t, qx + (m & 1), qy + (m >> 1))
-                    p0, p1, p2 = l0 * IW[t, 0], l1 * IW[t, 1], l2 * IW[t, 2]
-                    s = p0 + p1 + p2
-                    pw[m, 0], pw[m, 1], pw[m, 2] = p0 / s, p1 / s, p2 / s
+            # Perspective-correct weights at the quad's four pixels (interpolate_quads'
+            # arithmetic, the four pixels as vector lanes).
+            quad_weights(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4],
+                         bary[t, 5], IW[t, 0], IW[t, 1], IW[t, 2], qx, qy, pw)
             if textured:
                 # Texture coordinates as sample_2d reads them: float64 of float32.
+                for c in range(2):
+                    quad_smooth(pw, var[v0, cu + c], var[v1, cu + c], var[v2, cu + c], Q, c)
                 for m in range(4):
-                    if m < 3 or bits >> m & 1:
-                        p0, p1, p2 = pw[m, 0], pw[m, 1], pw[m, 2]
-                        st[m, 0] = _smooth(var, v0, v1, v2, p0, p1, p2, cu)
-                        st[m, 1] = _smooth(var, v0, v1, v2, p0, p1, p2, cu + 1)
+                    st[m, 0], st[m, 1] = Q[0, m], Q[1, m]
                 lam_q, n_q, ms_q, mt_q = footprint_lod(
                     st[1, 0] - st[0, 0], st[1, 1] - st[0, 1], st[2, 0] - st[0, 0],
                     st[2, 1] - st[0, 1], wb, hb, max_aniso)
+            if program != GOURAUD and program != UNLIT:
+                # Eye position (rows 2-4) and normal (rows 5-7) at the four pixels.
+                for c in range(3):
+                    quad_smooth(pw, var[v0, cp + c], var[v1, cp + c], var[v2, cp + c], Q, 2 + c)
+                    if not faceted:
+                        quad_smooth(pw, var[v0, cn + c], var[v1, cn + c], var[v2, cn + c], Q,
+                                    5 + c)
             quad_sampled = textured and n_q <= 1
             if quad_sampled:
                 # One isotropic footprint for the quad: its covered fragments sampled together.
@@ -216,11 +217,6 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
                 sample_quad(tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, st, use,
                             lam_q, 0.0, acc)
             if faceted:
-                # The eye position at all four pixels, for dFdx(p) and dFdy(p) (fine).
-                for m in range(4):
-                    for c in range(3):
-                        pq[m, c] = _smooth(var, v0, v1, v2, pw[m, 0], pw[m, 1], pw[m, 2],
-                                           cp + c)
                 # One-sided: back faces keep their outward normal (faceted_fragment).
                 sign = -_ONE if (not two_sided and not front[t]) else _ONE
             else:
@@ -228,24 +224,24 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
             for m in range(k, 4):
                 if not bits >> m & 1:
                     continue
-                p0, p1, p2 = pw[m, 0], pw[m, 1], pw[m, 2]
+                p0, p1, p2 = pw[0, m], pw[1, m], pw[2, m]
                 if faceted:
-                    # n = dFdx(p) x dFdy(p), as np.cross computes it.
+                    # n = dFdx(p) x dFdy(p) (fine), as np.cross computes it.
                     r0, r1 = (0, 1) if m < 2 else (2, 3)
                     c0, c1 = (0, 2) if (m & 1) == 0 else (1, 3)
-                    ax, ay, az = (pq[r1, 0] - pq[r0, 0], pq[r1, 1] - pq[r0, 1],
-                                  pq[r1, 2] - pq[r0, 2])
-                    bx, by_, bz = (pq[c1, 0] - pq[c0, 0], pq[c1, 1] - pq[c0, 1],
-                                   pq[c1, 2] - pq[c0, 2])
+                    ax, ay, az = (Q[2, r1] - Q[2, r0], Q[3, r1] - Q[3, r0],
+                                  Q[4, r1] - Q[4, r0])
+                    bx, by_, bz = (Q[2, c1] - Q[2, c0], Q[3, c1] - Q[3, c0],
+                                   Q[4, c1] - Q[4, c0])
                     for c in range(3):
-                        P[c, count] = pq[m, c]
+                        P[c, count] = Q[2 + c, m]
                     Nn[0, count] = ay * bz - az * by_
                     Nn[1, count] = az * bx - ax * bz
                     Nn[2, count] = ax * by_ - ay * bx
                 elif program == PHONG or program == TOON or program == GOOCH:
                     for c in range(3):
-                        P[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cp + c)
-                        Nn[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cn + c)
+                        P[c, count] = Q[2 + c, m]
+                        Nn[c, count] = Q[5 + c, m]
                 elif program == GOURAUD:
                     # np.where(front_facing, front light, back light)
                     cd, cs = (cols[3], cols[4]) if front[t] else (cols[5], cols[6])
