@@ -68,6 +68,61 @@ def pow32(x, s):
     return np.float32(math.pow(xd, sd))
 
 
+@njit(cache=True, error_model="numpy")
+def pow_batch(count, x, s, out):
+    """out[i] = pow32(x[i], s) for i < count, one exponent s for all.
+
+    pow32's steps, each a loop over the points so that they run as vector operations: the
+    repeated squaring bit by bit of a whole exponent, then pow32's check, then pow for the
+    few points it leaves (and for every point when s is not whole).
+    """
+    sd = np.float64(s)
+    if not (1.0 <= sd <= 1024.0 and sd == math.floor(sd)):
+        for i in range(count):
+            out[i] = pow32(x[i], s)
+        return
+    y = np.empty(count)
+    b = np.empty(count)
+    for i in range(count):
+        y[i] = 1.0
+        b[i] = np.float64(max0(x[i]))
+    k = np.int64(sd)
+    while True:
+        if k & 1:
+            for i in range(count):
+                y[i] *= b[i]
+        k >>= 1
+        if k == 0:
+            break
+        for i in range(count):
+            b[i] *= b[i]
+    slack = sd * _POW_SLACK
+    for i in range(count):
+        xd = np.float64(max0(x[i]))
+        yi = y[i]
+        e = yi * slack
+        r = np.float32(yi)
+        out[i] = r
+        ok = (0.0 < xd) & (xd <= 2.0) & (yi >= 2.0 ** -1000) & (np.float32(yi - e) == r) \
+            & (np.float32(yi + e) == r)
+        b[i] = 0.0 if ok else 1.0
+    for i in range(count):
+        if b[i] != 0.0:
+            out[i] = np.float32(math.pow(np.float64(max0(x[i])), sd))
+
+
+@njit(cache=True, error_model="numpy")
+def _specular_power(count, T, shininess):
+    """pow32(T[8, i], shininess) for i < count (shininess (1,) or one per point)."""
+    out = np.empty(count, np.float32)
+    if shininess.shape[0] == 1:
+        pow_batch(count, T[8], shininess[0], out)
+    else:
+        for i in range(count):
+            out[i] = pow32(T[8, i], shininess[i])
+    return out
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _unit(x, y, z):
     """(v / |v|, |v|) as normalize_rows computes them: v / |v| is 0 for |v| <= 1e-30 or NaN."""
@@ -97,8 +152,11 @@ def _at(a, i):
 @njit(cache=True, error_model="numpy", nogil=True)
 def pow_rows(x, s, out):
     """out[i] = pow32(x[i], s[i]) (s (1,) or like x)."""
+    if s.shape[0] == 1:
+        pow_batch(x.shape[0], x, s[0], out)
+        return
     for i in range(x.shape[0]):
-        out[i] = pow32(x[i], _at(s, i))
+        out[i] = pow32(x[i], s[i])
 
 
 @njit(cache=True, error_model="numpy")
@@ -195,7 +253,9 @@ def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
             D[0, i] += k * cr
             D[1, i] += k * cg
             D[2, i] += k * cb
-            spec = pow32(T[8, i], _at(shininess, i)) if T[7, i] > _ZERO else _ZERO
+        power = _specular_power(count, T, shininess)
+        for i in range(count):
+            spec = power[i] if T[7, i] > _ZERO else _ZERO
             k = T[6, i] * spec
             S[0, i] += k * cr
             S[1, i] += k * cg
@@ -221,6 +281,7 @@ def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, 
                        cos_cutoff, exponent, T)
         _specular_base(count, Nn, phong_model, T)
         cr, cg, cb = color[li, 0], color[li, 1], color[li, 2]
+        power = _specular_power(count, T, shininess)
         for i in range(count):
             x = (T[6, i] * max0(T[7, i])) * fb
             if x != x:
@@ -235,7 +296,7 @@ def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, 
             D[2, i] += band * cb
             on = False
             if T[7, i] > _ZERO:
-                on = T[6, i] * pow32(T[8, i], _at(shininess, i)) > threshold
+                on = T[6, i] * power[i] > threshold
             k = _ONE if on else _ZERO
             S[0, i] += k * cr
             S[1, i] += k * cg
@@ -264,6 +325,7 @@ def gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, color
         cr, cg, cb = _ONE, _ONE, _ONE
     _specular_base(count, Nn, phong_model, T)
     half = np.float32(2.0)
+    power = _specular_power(count, T, shininess)
     for i in range(count):
         t = (_ONE + T[7, i]) / half
         u = _ONE - t
@@ -271,7 +333,7 @@ def gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, color
             k_cool = cool[c] + alpha * B[c, i]
             k_warm = warm[c] + beta * B[c, i]
             D[c, i] = t * k_warm + u * k_cool
-        s = pow32(T[8, i], _at(shininess, i)) if T[7, i] > _ZERO else _ZERO
+        s = power[i] if T[7, i] > _ZERO else _ZERO
         S[0, i] = (specular[0] * cr) * s
         S[1, i] = (specular[1] * cg) * s
         S[2, i] = (specular[2] * cb) * s
