@@ -168,6 +168,14 @@ def _normalize_into(count, src, sign, dst):
 
 
 @njit(cache=True, error_model="numpy")
+def normalize_in_place(count, A):
+    """A[:, i] = normalize(A[:, i]) for i < count: one array, so the loop vectorizes (with two
+    that are the same, the compiler's overlap check sends it down its scalar path)."""
+    for i in range(count):
+        A[0, i], A[1, i], A[2, i], _ = _unit(A[0, i], A[1, i], A[2, i])
+
+
+@njit(cache=True, error_model="numpy")
 def _view_vectors(count, P, local_viewer, T):
     """T[0:3] = normalize(-p) (local viewer) or (0, 0, 1)."""
     if local_viewer:
@@ -240,7 +248,7 @@ def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
     P, Nn (3, cap) positions and normals (Nn is normalized in place); shininess (1,) or one
     per point; D, S (3, cap) get the diffuse and specular light; T (9, cap) is scratch.
     """
-    _normalize_into(count, Nn, _ONE, Nn)
+    normalize_in_place(count, Nn)
     _view_vectors(count, P, local_viewer, T)
     _start_sums(count, ambient, D, S)
     for li in range(kind.shape[0]):

@@ -17,7 +17,7 @@ are interpolated together, as the lanes of vector operations (:mod:`parvo._kerne
 import numpy as np
 from numba import njit
 
-from .lighting import _normalize_into, gooch_batch, light_batch, toon_batch
+from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01
 from .raster import block_ids, quad_mask
 from .sampling import footprint_lod, sample_fragment, sample_quad
@@ -111,7 +111,7 @@ def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat,
         lit = program == PHONG or program == TOON or program == GOOCH or program == FACETED
         if lit:
             # The facing normal, normalized and flipped for back faces...
-            _normalize_into(count, Nn, _ONE, Nn)
+            normalize_in_place(count, Nn)
             for i in range(count):
                 Nn[0, i] = SG[i] * Nn[0, i]
                 Nn[1, i] = SG[i] * Nn[1, i]
@@ -132,9 +132,8 @@ def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat,
                         attenuation, cos_cutoff, exponent, shininess, phong_model,
                         local_viewer, cool, warm, gooch[2], gooch[3], specular, D, S, T)
         # emission + base * diffuse + specular * specular light (unlit: base + emission),
-        # alpha from the base.
+        # alpha from the base, clamped: into D and B[3], one vector loop ...
         for i in range(count):
-            x, y = XY[0, i], XY[1, i]
             if program == UNLIT:
                 r = B[0, i] + emission[0]
                 g = B[1, i] + emission[1]
@@ -147,14 +146,24 @@ def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat,
                 r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
                 g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
                 b = (emission[2] + B[2, i] * D[2, i]) + specular[2] * S[2, i]
-            if cmask[0]:
-                color[y, x, 0] = _clamp01(r)
-            if cmask[1]:
-                color[y, x, 1] = _clamp01(g)
-            if cmask[2]:
-                color[y, x, 2] = _clamp01(b)
-            if cmask[3]:
-                color[y, x, 3] = _clamp01(B[3, i])
+            D[0, i] = _clamp01(r)
+            D[1, i] = _clamp01(g)
+            D[2, i] = _clamp01(b)
+            B[3, i] = _clamp01(B[3, i])
+        # ... then to the pixels.
+        if cmask[0] and cmask[1] and cmask[2] and cmask[3]:
+            for i in range(count):
+                x, y = XY[0, i], XY[1, i]
+                color[y, x, 0], color[y, x, 1] = D[0, i], D[1, i]
+                color[y, x, 2], color[y, x, 3] = D[2, i], B[3, i]
+        else:
+            for i in range(count):
+                x, y = XY[0, i], XY[1, i]
+                for c in range(3):
+                    if cmask[c]:
+                        color[y, x, c] = D[c, i]
+                if cmask[3]:
+                    color[y, x, 3] = B[3, i]
     counts[lane, 0] = nq
     counts[lane, 1] = nf
 
