@@ -90,6 +90,11 @@ def draw(framebuffer, program, attributes, indices=None, uniforms=None, *, depth
     if uniforms is not None and not isinstance(uniforms, dict):
         raise ShapeError(f"uniforms must be a dict of name -> value, got {type(uniforms).__name__}")
     u = Inputs(uniforms or {})
+    with _blas_on_calling_thread():
+        return _draw(framebuffer, program, attrs, n, triangles, u, state)
+
+
+def _draw(framebuffer, program, attrs, n, triangles, u, state):
     stats = DrawStats(vertices=n, triangles=len(triangles))
 
     # Vertex processor.
@@ -179,6 +184,27 @@ def get_num_threads():
 
 
 _POOL = {}
+_BLAS = []
+
+
+def _blas_on_calling_thread():
+    """A context in which BLAS (NumPy's matrix products) runs on the thread that calls it.
+
+    parvo spreads a draw over the threads itself, shader chunks included; BLAS's own threads
+    would only compete with them, and after a call they keep spinning for a while, taking
+    the cores from parvo's kernels. A draw made from a pool thread changes nothing (the
+    outermost draw has set it).
+    """
+    import contextlib
+    import threading
+
+    if threading.current_thread().name.startswith("parvo"):
+        return contextlib.nullcontext()
+    if not _BLAS:
+        from threadpoolctl import ThreadpoolController
+
+        _BLAS.append(ThreadpoolController())
+    return _BLAS[0].limit(limits=1, user_api="blas")
 
 
 def pool_threads():
