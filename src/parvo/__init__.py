@@ -20,7 +20,14 @@ One module per stage of the pipeline: :mod:`parvo.vertex`, :mod:`parvo.assembly`
 (:mod:`parvo.rendering`) to draw a scene.
 """
 
+import os
 from importlib import import_module
+
+# OpenMP threads (Numba's parallel kernels) that sleep as soon as a kernel ends, unless the
+# user chose otherwise: by default they spin for a while, taking a core from the threads that
+# run parvo's next stage, and once they have gone to sleep, waking them took milliseconds.
+# Read when the OpenMP runtime loads, with the first parallel kernel.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from .errors import ParvoError, ShaderError, ShapeError, StateError
 from .framebuffer import Framebuffer
