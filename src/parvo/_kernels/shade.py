@@ -23,9 +23,11 @@ from .raster import block_ids, quad_mask
 from .sampling import footprint_lod, sample_fragment, sample_quad
 from .simd import quad_smooth, quad_weights
 
-# Rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets rows from the
-# whole height of the image (the costly ones are rarely spread evenly).
+# Bands of BAND rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets
+# work from the whole height of the image (the costly rows are rarely spread evenly), while a
+# lane works down neighbouring rows, whose texels are still in the cache.
 LANES = 64
+BAND = 8
 _ONE = np.float32(1.0)
 # What the fragment stage computes (the built-in fragment shaders it stands for).
 PHONG = 0  # phong_fragment: lighting from the interpolated position and normal
@@ -73,6 +75,16 @@ def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, co
                     local_viewer, two_sided, bands, threshold, gooch, color, cmask, counts)
 
 
+@njit(cache=True, inline="always")
+def _band_rows(lane, nby):
+    """The rows of 2x2 blocks of one lane: bands lane, lane + LANES, ... of BAND rows."""
+    rows = []
+    for band in range(lane, (nby + BAND - 1) // BAND, LANES):
+        for by in range(band * BAND, min(nby, (band + 1) * BAND)):
+            rows.append(by)
+    return rows
+
+
 @njit(cache=True, error_model="numpy")
 def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat, textured,
                 tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
@@ -101,7 +113,7 @@ def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat,
     T = np.empty((9, cap), np.float32)
     nq = 0
     nf = 0
-    for by in range(lane, nby, LANES):
+    for by in _band_rows(lane, nby):
         q, count = _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat,
                                textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
                                tborder, base_color, two_sided, ids, st, pw, Q, use, acc, P,
