@@ -157,12 +157,6 @@ def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight,
                         weight * f, o0, o1, o2, o3)
 
 
-# filter_level's body inlined where it runs in a loop over a quad's fragments (only there:
-# inlining it everywhere makes compiling very slow). Never compiled on its own.
-_filter_level_inline = njit(_nrt=False, inline="always")(
-    getattr(filter_level, "py_func", filter_level))
-
-
 @njit(cache=True, _nrt=False)
 def filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc):
     """acc[m] += weight x :func:`filter_level` at st[m] for the fragments m of a quad with
@@ -202,7 +196,8 @@ def filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, 
             if i >= 0 and j >= 0:
                 blend_texel(acc, m, data, off + j * w + i, weight)
                 continue
-        acc[m, 0], acc[m, 1], acc[m, 2], acc[m, 3] = _filter_level_inline(
+        # Border texels, other wraps: filter_level itself (a call: rarely taken).
+        acc[m, 0], acc[m, 1], acc[m, 2], acc[m, 3] = filter_level(
             data, off, w, h, s, t, linear, ws, wt, border, weight, acc[m, 0], acc[m, 1],
             acc[m, 2], acc[m, 3])
 
