@@ -62,6 +62,19 @@ def _texel(data, off, w, i, j, border):
     return data[k, 0], data[k, 1], data[k, 2], data[k, 3]
 
 
+@njit(cache=True, inline="always")
+def _linear_axis(c, n, mode):
+    """LINEAR along one axis at coordinate c (s x w): the texels i0, i1 (wrapped; -1 reads
+    the border) and the weight alpha of i1. i0 = floor(c - 1/2), alpha = frac(c - 1/2)."""
+    f = math.floor(c - 0.5)
+    alpha = (c - 0.5) - f
+    i0 = np.int64(f)
+    if mode == 0:  # repeat: (i0 + 1) mod n from i0 mod n, one division fewer
+        i0 = wrap(i0, n, 0)
+        return i0, (i0 + 1 if i0 + 1 < n else 0), alpha
+    return wrap(i0, n, mode), wrap(i0 + 1, n, mode), alpha
+
+
 @njit(cache=True, _nrt=False)
 def filter_level(data, off, w, h, s, t, linear, ws, wt, border, weight, o0, o1, o2, o3):
     """(o0, o1, o2, o3) + ``weight`` x the NEAREST or LINEAR sample of one level at (s, t).
@@ -76,22 +89,9 @@ def filter_level(data, off, w, h, s, t, linear, ws, wt, border, weight, o0, o1, 
         j = wrap(np.int64(math.floor(v)), h, wt)
         c0, c1, c2, c3 = _texel(data, off, w, i, j, border)
         return o0 + weight * c0, o1 + weight * c1, o2 + weight * c2, o3 + weight * c3
-    # LINEAR: i0 = floor(u - 1/2), alpha = frac(u - 1/2); bilinear blend of four texels.
-    fu = math.floor(u - 0.5)
-    fv = math.floor(v - 0.5)
-    a = (u - 0.5) - fu
-    b = (v - 0.5) - fv
-    i0, j0 = np.int64(fu), np.int64(fv)
-    if ws == 0:  # repeat: (i0 + 1) mod w from i0 mod w, one division fewer
-        i0 = wrap(i0, w, 0)
-        i1 = i0 + 1 if i0 + 1 < w else 0
-    else:
-        i0, i1 = wrap(i0, w, ws), wrap(i0 + 1, w, ws)
-    if wt == 0:
-        j0 = wrap(j0, h, 0)
-        j1 = j0 + 1 if j0 + 1 < h else 0
-    else:
-        j0, j1 = wrap(j0, h, wt), wrap(j0 + 1, h, wt)
+    # LINEAR: bilinear blend of four texels.
+    i0, i1, a = _linear_axis(u, w, ws)
+    j0, j1, b = _linear_axis(v, h, wt)
     wgt = weight * (1 - a) * (1 - b)
     c0, c1, c2, c3 = _texel(data, off, w, i0, j0, border)
     o0, o1, o2, o3 = o0 + wgt * c0, o1 + wgt * c1, o2 + wgt * c2, o3 + wgt * c3
@@ -167,23 +167,8 @@ def filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, 
             continue
         s, t = st[m, 0], st[m, 1]
         if linear:
-            u = s * w
-            v = t * h
-            fu = math.floor(u - 0.5)
-            fv = math.floor(v - 0.5)
-            a = (u - 0.5) - fu
-            b = (v - 0.5) - fv
-            i0, j0 = np.int64(fu), np.int64(fv)
-            if ws == 0:
-                i0 = wrap(i0, w, 0)
-                i1 = i0 + 1 if i0 + 1 < w else 0
-            else:
-                i0, i1 = wrap(i0, w, ws), wrap(i0 + 1, w, ws)
-            if wt == 0:
-                j0 = wrap(j0, h, 0)
-                j1 = j0 + 1 if j0 + 1 < h else 0
-            else:
-                j0, j1 = wrap(j0, h, wt), wrap(j0 + 1, h, wt)
+            i0, i1, a = _linear_axis(s * w, w, ws)
+            j0, j1, b = _linear_axis(t * h, h, wt)
             if min(i0, i1, j0, j1) >= 0:
                 r0, r1 = off + j0 * w, off + j1 * w
                 blend_texels(acc, m, data, r0 + i0, r0 + i1, r1 + i0, r1 + i1,
