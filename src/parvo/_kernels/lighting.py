@@ -239,6 +239,17 @@ def _specular_base(count, Nn, phong_model, T):
             T[8, i] = dot3(Nn[0, i], Nn[1, i], Nn[2, i], hx, hy, hz)
 
 
+@njit(cache=True, error_model="numpy")
+def _light_terms(li, count, P, Nn, kind, position, to_light, spot_direction, color,
+                 attenuation, cos_cutoff, exponent, shininess, phong_model, T):
+    """Light li at points 0 .. count - 1: T as _light_vectors and _specular_base leave it, and
+    (its colour r, g, b, the specular power at each point)."""
+    _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
+                   cos_cutoff, exponent, T)
+    _specular_base(count, Nn, phong_model, T)
+    return color[li, 0], color[li, 1], color[li, 2], _specular_power(count, T, shininess)
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, color,
                 attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S,
@@ -252,16 +263,14 @@ def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
     _view_vectors(count, P, local_viewer, T)
     _start_sums(count, ambient, D, S)
     for li in range(kind.shape[0]):
-        _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
-                       cos_cutoff, exponent, T)
-        _specular_base(count, Nn, phong_model, T)
-        cr, cg, cb = color[li, 0], color[li, 1], color[li, 2]
+        cr, cg, cb, power = _light_terms(li, count, P, Nn, kind, position, to_light,
+                                         spot_direction, color, attenuation, cos_cutoff,
+                                         exponent, shininess, phong_model, T)
         for i in range(count):
             k = T[6, i] * max0(T[7, i])
             D[0, i] += k * cr
             D[1, i] += k * cg
             D[2, i] += k * cb
-        power = _specular_power(count, T, shininess)
         for i in range(count):
             spec = power[i] if T[7, i] > _ZERO else _ZERO
             k = T[6, i] * spec
@@ -285,11 +294,9 @@ def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, 
     fb = np.float32(bands)
     _start_sums(count, ambient, D, S)
     for li in range(kind.shape[0]):
-        _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
-                       cos_cutoff, exponent, T)
-        _specular_base(count, Nn, phong_model, T)
-        cr, cg, cb = color[li, 0], color[li, 1], color[li, 2]
-        power = _specular_power(count, T, shininess)
+        cr, cg, cb, power = _light_terms(li, count, P, Nn, kind, position, to_light,
+                                         spot_direction, color, attenuation, cos_cutoff,
+                                         exponent, shininess, phong_model, T)
         for i in range(count):
             x = (T[6, i] * max0(T[7, i])) * fb
             if x != x:
