@@ -44,12 +44,22 @@ void main() {
 
 
 def texture_image(size=1024):
-    """A 1024 x 1024 RGBA test pattern: checks with colour ramps, so every level differs."""
-    yy, xx = np.mgrid[0:size, 0:size]
-    check = ((xx // 64 + yy // 64) % 2).astype(np.float32)
-    img = np.stack([0.3 + 0.6 * check, 0.2 + 0.6 * xx / size, 0.2 + 0.6 * yy / size,
-                    np.ones_like(check)], axis=-1)
-    return (img * 255 + 0.5).astype(np.uint8)
+    """A 1024 x 1024 RGBA test pattern: checks with colour ramps, so every level differs.
+
+    Red is 0.3 or 0.9 on 64-texel checks (float32), green ramps with x and blue with y
+    (float64), alpha is 1; each rounded to 8 bits. Built from one row and one column, so
+    building it costs little of a fresh process's first frame.
+    """
+    i = np.arange(size)
+    check = (i[None, :] // 64 + i[:, None] // 64) % 2
+    red = (0.3 + 0.6 * np.array([0.0, 1.0], np.float32)).astype(np.float64)
+    ramp = ((0.2 + 0.6 * i / size) * 255 + 0.5).astype(np.uint8)
+    img = np.empty((size, size, 4), np.uint8)
+    img[..., 0] = (red * 255 + 0.5).astype(np.uint8)[check]
+    img[..., 1] = ramp[None, :]
+    img[..., 2] = ramp[:, None]
+    img[..., 3] = 255
+    return img
 
 
 # The user shaders: what a user writes with NumPy, the GLSL above line for line.
