@@ -39,7 +39,7 @@ def assemble_triangles(indices, n_vertices):
         raise ShapeError(
             f"indices must have shape (T, 3) or (3T,) for triangles, got shape {idx.shape}"
         )
-    idx = idx.astype(np.int64)
+    idx = idx.astype(np.int64, copy=False)  # read, never written: no copy needed
     if idx.size:
         lo, hi = int(idx.min()), int(idx.max())
         if lo < 0 or hi >= n_vertices:
