@@ -88,3 +88,37 @@ def test_a_shader_may_draw_while_parvo_runs_it_on_its_threads(threads):
 
     _scene(draws_too)
     assert len(inner) > 1 and all(s > 0 for s in inner)
+
+
+def test_blas_runs_on_the_calling_thread_during_a_draw_only():
+    from threadpoolctl import threadpool_info
+
+    def blas_threads():
+        return [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
+
+    before = blas_threads()
+    seen = []
+
+    def vertex(v, u):
+        seen.append(blas_threads())
+        return {"gl_Position": v.p @ np.eye(4, dtype=np.float32)}
+
+    prog = parvo.Program(vertex, lambda f, u: np.ones((len(f.frag_coord), 4), np.float32))
+    p = np.array([[-1, -1, 0, 1], [1, -1, 0, 1], [0, 1, 0, 1]], np.float32)
+    parvo.draw(parvo.Framebuffer(8, 8), prog, {"p": p})
+    assert seen and seen[0] and all(n == 1 for n in seen[0])
+    assert blas_threads() == before
+
+
+def test_openmp_threads_sleep_unless_the_environment_says_otherwise():
+    import os
+    import subprocess
+    import sys
+
+    code = "import os, parvo; print(os.environ['OMP_WAIT_POLICY'])"
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.stdout.strip() == "PASSIVE"
+    env["OMP_WAIT_POLICY"] = "ACTIVE"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.stdout.strip() == "ACTIVE"
