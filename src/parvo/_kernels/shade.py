@@ -44,7 +44,7 @@ def _smooth(var, v0, v1, v2, p0, p1, p2, c):
     return np.float32(p0 * var[v0, c] + p1 * var[v1, c] + p2 * var[v2, c])
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, cols, flat,
                   textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
                   base_color, specular, emission, ambient, kind, position, to_light,
@@ -67,21 +67,6 @@ def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, co
     lane0 = 0 .. step - 1 (it releases the GIL) to use them all. A Python thread pool rather
     than a parallel loop, whose body Numba compiles very slowly.
     """
-    for lane in range(lane0, LANES, step):
-        _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat, textured,
-                    tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color,
-                    specular, emission, ambient, kind, position, to_light, spot_direction,
-                    lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                    local_viewer, two_sided, bands, threshold, gooch, color, cmask, counts)
-
-
-@njit(cache=True, error_model="numpy")
-def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat, textured,
-                tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, specular,
-                emission, ambient, kind, position, to_light, spot_direction, lcolor,
-                attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
-                two_sided, bands, threshold, gooch, color, cmask, counts):
-    """The rows of 2x2 blocks of one lane: gather, light, write."""
     H, W = vis.shape
     nby = (H + 1) // 2
     cap = 2 * W + 8  # a row of blocks holds at most 2 W covered fragments
@@ -101,75 +86,88 @@ def _shade_lane(lane, program, vis, IW, vid, prov, bary, front, var, cols, flat,
     D = np.empty((3, cap), np.float32)
     S = np.empty((3, cap), np.float32)
     T = np.empty((9, cap), np.float32)
-    nq = 0
-    nf = 0
-    # Bands lane, lane + LANES, ... of BAND rows of 2x2 blocks.
-    for band in range(lane, (nby + BAND - 1) // BAND, LANES):
-        for by in range(band * BAND, min(nby, (band + 1) * BAND)):
-            q, count = _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat,
-                                   textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
-                                   tborder, base_color, two_sided, ids, st, pw, Q, use, acc, P,
-                                   Nn, B, SG, XY, D, S)
-            nq += q
-            nf += count
-            lit = program == PHONG or program == TOON or program == GOOCH or program == FACETED
-            if lit:
-                # The facing normal, normalized and flipped for back faces...
-                normalize_in_place(count, Nn)
-                for i in range(count):
-                    Nn[0, i] = SG[i] * Nn[0, i]
-                    Nn[1, i] = SG[i] * Nn[1, i]
-                    Nn[2, i] = SG[i] * Nn[2, i]
-            if program == PHONG or program == FACETED:
-                # ... then lighting() ...
-                light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
-                            lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                            local_viewer, D, S, T)
-            elif program == TOON:
-                # ... or toon_fragment's bands and highlight.
-                toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
-                           lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                           local_viewer, bands, threshold, D, S, T)
-            elif program == GOOCH:
-                # ... or gooch_fragment's tones.
-                gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
-                            attenuation, cos_cutoff, exponent, shininess, phong_model,
-                            local_viewer, cool, warm, gooch[2], gooch[3], specular, D, S, T)
-            # emission + base * diffuse + specular * specular light (unlit: base + emission),
-            # alpha from the base, clamped: into D and B[3], one vector loop ...
-            for i in range(count):
-                if program == UNLIT:
-                    r = B[0, i] + emission[0]
-                    g = B[1, i] + emission[1]
-                    b = B[2, i] + emission[2]
-                elif program == GOOCH:
-                    r = (emission[0] + D[0, i]) + S[0, i]
-                    g = (emission[1] + D[1, i]) + S[1, i]
-                    b = (emission[2] + D[2, i]) + S[2, i]
-                else:
-                    r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
-                    g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
-                    b = (emission[2] + B[2, i] * D[2, i]) + specular[2] * S[2, i]
-                D[0, i] = _clamp01(r)
-                D[1, i] = _clamp01(g)
-                D[2, i] = _clamp01(b)
-                B[3, i] = _clamp01(B[3, i])
-            # ... then to the pixels.
-            if cmask[0] and cmask[1] and cmask[2] and cmask[3]:
-                for i in range(count):
-                    x, y = XY[0, i], XY[1, i]
-                    color[y, x, 0], color[y, x, 1] = D[0, i], D[1, i]
-                    color[y, x, 2], color[y, x, 3] = D[2, i], B[3, i]
-            else:
-                for i in range(count):
-                    x, y = XY[0, i], XY[1, i]
-                    for c in range(3):
-                        if cmask[c]:
-                            color[y, x, c] = D[c, i]
-                    if cmask[3]:
-                        color[y, x, 3] = B[3, i]
-    counts[lane, 0] = nq
-    counts[lane, 1] = nf
+    for lane in range(lane0, LANES, step):
+        nq = 0
+        nf = 0
+        # Bands lane, lane + LANES, ... of BAND rows of 2x2 blocks.
+        for band in range(lane, (nby + BAND - 1) // BAND, LANES):
+            for by in range(band * BAND, min(nby, (band + 1) * BAND)):
+                q, count = _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols,
+                                       flat, textured, tdata, toffs, tws, ths, tlevels, tcodes,
+                                       tparams, tborder, base_color, two_sided, ids, st, pw, Q,
+                                       use, acc, P, Nn, B, SG, XY, D, S)
+                nq += q
+                nf += count
+                _finish_row(program, count, P, Nn, B, SG, XY, D, S, T, ambient, kind, position,
+                            to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent,
+                            shininess, phong_model, local_viewer, bands, threshold, cool, warm,
+                            gooch, specular, emission, color, cmask)
+        counts[lane, 0] = nq
+        counts[lane, 1] = nf
+
+
+@njit(cache=True, error_model="numpy")
+def _finish_row(program, count, P, Nn, B, SG, XY, D, S, T, ambient, kind, position, to_light,
+                spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
+                phong_model, local_viewer, bands, threshold, cool, warm, gooch, specular,
+                emission, color, cmask):
+    """The fragments 0 .. count - 1 gathered from a row: light them and write their pixels."""
+    lit = program == PHONG or program == TOON or program == GOOCH or program == FACETED
+    if lit:
+        # The facing normal, normalized and flipped for back faces...
+        normalize_in_place(count, Nn)
+        for i in range(count):
+            Nn[0, i] = SG[i] * Nn[0, i]
+            Nn[1, i] = SG[i] * Nn[1, i]
+            Nn[2, i] = SG[i] * Nn[2, i]
+    if program == PHONG or program == FACETED:
+        # ... then lighting() ...
+        light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
+                    lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                    local_viewer, D, S, T)
+    elif program == TOON:
+        # ... or toon_fragment's bands and highlight.
+        toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
+                   lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                   local_viewer, bands, threshold, D, S, T)
+    elif program == GOOCH:
+        # ... or gooch_fragment's tones.
+        gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
+                    attenuation, cos_cutoff, exponent, shininess, phong_model,
+                    local_viewer, cool, warm, gooch[2], gooch[3], specular, D, S, T)
+    # emission + base * diffuse + specular * specular light (unlit: base + emission),
+    # alpha from the base, clamped: into D and B[3], one vector loop ...
+    for i in range(count):
+        if program == UNLIT:
+            r = B[0, i] + emission[0]
+            g = B[1, i] + emission[1]
+            b = B[2, i] + emission[2]
+        elif program == GOOCH:
+            r = (emission[0] + D[0, i]) + S[0, i]
+            g = (emission[1] + D[1, i]) + S[1, i]
+            b = (emission[2] + D[2, i]) + S[2, i]
+        else:
+            r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
+            g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
+            b = (emission[2] + B[2, i] * D[2, i]) + specular[2] * S[2, i]
+        D[0, i] = _clamp01(r)
+        D[1, i] = _clamp01(g)
+        D[2, i] = _clamp01(b)
+        B[3, i] = _clamp01(B[3, i])
+    # ... then to the pixels.
+    if cmask[0] and cmask[1] and cmask[2] and cmask[3]:
+        for i in range(count):
+            x, y = XY[0, i], XY[1, i]
+            color[y, x, 0], color[y, x, 1] = D[0, i], D[1, i]
+            color[y, x, 2], color[y, x, 3] = D[2, i], B[3, i]
+    else:
+        for i in range(count):
+            x, y = XY[0, i], XY[1, i]
+            for c in range(3):
+                if cmask[c]:
+                    color[y, x, c] = D[c, i]
+            if cmask[3]:
+                color[y, x, 3] = B[3, i]
 
 
 @njit(cache=True, error_model="numpy")
