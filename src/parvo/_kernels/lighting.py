@@ -111,7 +111,7 @@ def pow_batch(count, x, s, out):
             out[i] = np.float32(math.pow(np.float64(max0(x[i])), sd))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _specular_power(count, T, shininess):
     """pow32(T[8, i], shininess) for i < count (shininess (1,) or one per point)."""
     out = np.empty(count, np.float32)
@@ -239,7 +239,7 @@ def _specular_base(count, Nn, phong_model, T):
             T[8, i] = dot3(Nn[0, i], Nn[1, i], Nn[2, i], hx, hy, hz)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _light_terms(li, count, P, Nn, kind, position, to_light, spot_direction, color,
                  attenuation, cos_cutoff, exponent, shininess, phong_model, T):
     """Light li at points 0 .. count - 1: T as _light_vectors and _specular_base leave it, and
