@@ -196,9 +196,8 @@ def _blas_on_calling_thread():
     outermost draw has set it).
     """
     import contextlib
-    import threading
 
-    if threading.current_thread().name.startswith("parvo"):
+    if _in_pool_thread():
         return contextlib.nullcontext()
     if not _BLAS:
         from threadpoolctl import ThreadpoolController
@@ -211,11 +210,14 @@ def pool_threads():
     """How many of parvo's pool threads a piece of work may use: the thread count, or 1 from
     inside a pool thread (a draw made by a shader that parvo is running), which must not wait
     on the pool it is part of."""
+    return 1 if _in_pool_thread() else get_num_threads()
+
+
+def _in_pool_thread():
+    """Whether this thread is one of parvo's pool threads (see :func:`thread_pool`)."""
     import threading
 
-    if threading.current_thread().name.startswith("parvo"):
-        return 1
-    return get_num_threads()
+    return threading.current_thread().name.startswith("parvo")
 
 
 def thread_pool(threads):

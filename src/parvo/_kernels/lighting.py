@@ -36,6 +36,23 @@ def max0(x):
 _POW_SLACK = 2.0 ** -50
 
 
+@njit(cache=True, inline="always")
+def _whole(sd):
+    """Whether the exponent takes the squaring shortcut: whole, 1 to 1024."""
+    return 1.0 <= sd <= 1024.0 and sd == math.floor(sd)
+
+
+@njit(cache=True, inline="always")
+def _surely_pow(xd, y, slack):
+    """float32(y) for y the squared-out power of xd, and whether it is certainly pow's rounding:
+    0 < xd <= 2, y far above underflow, and y +- its error bound round to the same float32."""
+    e = y * slack
+    r = np.float32(y)
+    ok = (0.0 < xd) & (xd <= 2.0) & (y >= 2.0 ** -1000) & (np.float32(y - e) == r) \
+        & (np.float32(y + e) == r)
+    return r, ok
+
+
 @njit(cache=True, error_model="numpy")
 def pow32(x, s):
     """max(x, 0)^s: float64 pow rounded to float32 (x^0 = 1).
@@ -48,7 +65,7 @@ def pow32(x, s):
     """
     xd = np.float64(max0(x))
     sd = np.float64(s)
-    if 1.0 <= sd <= 1024.0 and sd == math.floor(sd) and 0.0 < xd <= 2.0:
+    if _whole(sd):
         y = 1.0
         b = xd
         k = np.int64(sd)
@@ -59,12 +76,9 @@ def pow32(x, s):
             if k == 0:
                 break
             b *= b
-        # Below 2^-1000 a factor may have lost bits to underflow: leave it to pow.
-        if y >= 2.0 ** -1000:
-            e = y * (sd * _POW_SLACK)
-            r = np.float32(y)
-            if np.float32(y - e) == r and np.float32(y + e) == r:
-                return r
+        r, ok = _surely_pow(xd, y, sd * _POW_SLACK)
+        if ok:
+            return r
     return np.float32(math.pow(xd, sd))
 
 
@@ -77,7 +91,7 @@ def pow_batch(count, x, s, out):
     few points it leaves (and for every point when s is not whole).
     """
     sd = np.float64(s)
-    if not (1.0 <= sd <= 1024.0 and sd == math.floor(sd)):
+    if not _whole(sd):
         for i in range(count):
             out[i] = pow32(x[i], s)
         return
@@ -98,13 +112,7 @@ def pow_batch(count, x, s, out):
             b[i] *= b[i]
     slack = sd * _POW_SLACK
     for i in range(count):
-        xd = np.float64(max0(x[i]))
-        yi = y[i]
-        e = yi * slack
-        r = np.float32(yi)
-        out[i] = r
-        ok = (0.0 < xd) & (xd <= 2.0) & (yi >= 2.0 ** -1000) & (np.float32(yi - e) == r) \
-            & (np.float32(yi + e) == r)
+        out[i], ok = _surely_pow(np.float64(max0(x[i])), y[i], slack)
         b[i] = 0.0 if ok else 1.0
     for i in range(count):
         if b[i] != 0.0:
@@ -141,12 +149,6 @@ def dot3(ax, ay, az, bx, by, bz):
     s += ay * by
     s += az * bz
     return s
-
-
-@njit(cache=True, inline="always")
-def _at(a, i):
-    """a[i] of a per-point array, or a[0] of a (1,) one (a constant)."""
-    return a[i] if a.shape[0] > 1 else a[0]
 
 
 @njit(cache=True, error_model="numpy", nogil=True)

@@ -181,7 +181,7 @@ def filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, 
             if i >= 0 and j >= 0:
                 blend_texel(acc, m, data, off + j * w + i, weight)
                 continue
-        # Border texels, other wraps: filter_level itself (a call: rarely taken).
+        # A border texel (clamp_to_border): filter_level itself (a call: rarely taken).
         acc[m, 0], acc[m, 1], acc[m, 2], acc[m, 3] = filter_level(
             data, off, w, h, s, t, linear, ws, wt, border, weight, acc[m, 0], acc[m, 1],
             acc[m, 2], acc[m, 3])

@@ -38,12 +38,6 @@ GOOCH = 4  # gooch_fragment: warm-to-cool tone from the key light, and its highl
 FACETED = 5  # faceted_fragment: lighting with the normal dFdx(p) x dFdy(p)
 
 
-@njit(cache=True, inline="always")
-def _smooth(var, v0, v1, v2, p0, p1, p2, c):
-    # interpolate_quads' expression: float64 weights, float32 result.
-    return np.float32(p0 * var[v0, c] + p1 * var[v1, c] + p2 * var[v2, c])
-
-
 @njit(cache=True, nogil=True, error_model="numpy")
 def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, cols, flat,
                   textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
@@ -213,12 +207,18 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
                 lam_q, n_q, ms_q, mt_q = footprint_lod(
                     st[1, 0] - st[0, 0], st[1, 1] - st[0, 1], st[2, 0] - st[0, 0],
                     st[2, 1] - st[0, 1], wb, hb, max_aniso)
-            if program != GOURAUD and program != UNLIT:
-                # Eye position (rows 2-4) and normal (rows 5-7) at the four pixels.
+            if program == GOURAUD:
+                # The light of the quad's side (np.where(front_facing, front light, back
+                # light)): diffuse in rows 2-4 of Q, specular in rows 5-7.
+                c2, c5 = (cols[3], cols[4]) if front[t] else (cols[5], cols[6])
+            else:
+                # The eye position in rows 2-4, the normal in rows 5-7 (faceted: no normal).
+                c2, c5 = cp, cn
+            if program != UNLIT and not (program == GOURAUD and flat):
                 for c in range(3):
-                    quad_smooth(pw, var[v0, cp + c], var[v1, cp + c], var[v2, cp + c], Q, 2 + c)
+                    quad_smooth(pw, var[v0, c2 + c], var[v1, c2 + c], var[v2, c2 + c], Q, 2 + c)
                     if not faceted:
-                        quad_smooth(pw, var[v0, cn + c], var[v1, cn + c], var[v2, cn + c], Q,
+                        quad_smooth(pw, var[v0, c5 + c], var[v1, c5 + c], var[v2, c5 + c], Q,
                                     5 + c)
             quad_sampled = textured and n_q <= 1
             if quad_sampled:
@@ -235,7 +235,6 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
             for m in range(k, 4):
                 if not bits >> m & 1:
                     continue
-                p0, p1, p2 = pw[0, m], pw[1, m], pw[2, m]
                 if faceted:
                     # n = dFdx(p) x dFdy(p) (fine), as np.cross computes it.
                     r0, r1 = (0, 1) if m < 2 else (2, 3)
@@ -254,15 +253,13 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
                         P[c, count] = Q[2 + c, m]
                         Nn[c, count] = Q[5 + c, m]
                 elif program == GOURAUD:
-                    # np.where(front_facing, front light, back light)
-                    cd, cs = (cols[3], cols[4]) if front[t] else (cols[5], cols[6])
                     for c in range(3):
                         if flat:
-                            D[c, count] = var[vp, cd + c]
-                            S[c, count] = var[vp, cs + c]
+                            D[c, count] = var[vp, c2 + c]
+                            S[c, count] = var[vp, c5 + c]
                         else:
-                            D[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cd + c)
-                            S[c, count] = _smooth(var, v0, v1, v2, p0, p1, p2, cs + c)
+                            D[c, count] = Q[2 + c, m]
+                            S[c, count] = Q[5 + c, m]
                 if quad_sampled:
                     for c in range(4):
                         B[c, count] = np.float32(acc[m, c])
