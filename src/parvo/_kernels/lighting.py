@@ -60,8 +60,8 @@ def pow32(x, s):
     For a whole exponent 1 <= s <= 1024 and 0 < x <= 2, the power is first formed by repeated
     squaring in float64, a few multiplications instead of a call to pow. Its rounding to
     float32 is kept only when it is certain to be pow's: when every value within the error
-    bound of the product rounds to the same float32 (else, about once in 10^7 for shininess
-    50, pow decides). Either way the result is pow's, bit for bit.
+    bound of the product rounds to the same float32 (else, about 5 times in 10^7 for shininess
+    16 or 48, pow decides). Either way the result is pow's, bit for bit.
     """
     xd = np.float64(max0(x))
     sd = np.float64(s)
