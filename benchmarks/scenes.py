@@ -8,6 +8,7 @@ ground). Each renderer draws a frame and reads it back to host memory.
 
 import os
 
+import numba
 import numpy as np
 
 os.environ.setdefault("EGL_PLATFORM", "surfaceless")
@@ -94,6 +95,48 @@ def textured_fragment(f, u):
     return _blinn_phong(parvo.texture(u.tex, f.uv)[:, :3], f, u)
 
 
+# The same shaders compiled by Numba (parvo.jit): a loop over the fragments, in float32.
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _unit(x, y, z):
+    r = max(np.sqrt(x * x + y * y + z * z), np.float32(1e-12))
+    return x / r, y / r, z / r
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _blinn_phong_jit(base, f, u):
+    out = np.empty((len(f.helper), 4), np.float32)
+    zero, one = np.float32(0.0), np.float32(1.0)
+    ambient, specular = np.float32(u.ambient), np.float32(u.specular)
+    shininess = np.float32(u.shininess)
+    for i in range(len(out)):
+        nx, ny, nz = _unit(f.eye_normal[i, 0], f.eye_normal[i, 1], f.eye_normal[i, 2])
+        if not f.front_facing[i]:
+            nx, ny, nz = -nx, -ny, -nz
+        px, py, pz = f.eye_pos[i, 0], f.eye_pos[i, 1], f.eye_pos[i, 2]
+        lx, ly, lz = _unit(u.light_eye[0] - px, u.light_eye[1] - py, u.light_eye[2] - pz)
+        vx, vy, vz = _unit(-px, -py, -pz)
+        hx, hy, hz = _unit(lx + vx, ly + vy, lz + vz)
+        d = max(nx * lx + ny * ly + nz * lz, zero)
+        s = max(nx * hx + ny * hy + nz * hz, zero) ** shininess if d > zero else zero
+        for c in range(3):
+            out[i, c] = base[i, c] * (ambient + d) + specular * s
+        out[i, 3] = one
+    return out
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def blinn_phong_jit(f, u):
+    base = np.empty((len(f.helper), 3), np.float32)
+    base[:] = u.color
+    return _blinn_phong_jit(base, f, u)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def textured_jit(f, u):
+    return _blinn_phong_jit(parvo.texture(u.tex, f.uv), f, u)
+
+
 def standard_scene(size, segments=256, rings=128, textured=False):
     """[(mesh, uniforms)] for parvo, sharing everything llvmpipe needs too."""
     view = T.look_at((0.0, 1.6, 4.5), (0.0, 0.7, 0.0), (0.0, 1.0, 0.0))
@@ -123,6 +166,10 @@ def standard_scene(size, segments=256, rings=128, textured=False):
 
 def user_program(textured):
     return parvo.Program(lit_vertex, textured_fragment if textured else blinn_phong_fragment)
+
+
+def jit_program(textured):
+    return parvo.Program(lit_vertex, textured_jit if textured else blinn_phong_jit)
 
 
 _FRAMEBUFFERS = {}

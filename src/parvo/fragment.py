@@ -19,7 +19,7 @@ from .program import Inputs
 
 __all__ = ["Fragments", "BUILTINS", "run_fragment_shader"]
 
-BUILTINS = ("frag_coord", "front_facing", "helper", "primitive_id", "discard")
+BUILTINS = ("frag_coord", "front_facing", "helper", "primitive_id", "discard", "discarded")
 
 
 class Fragments(Inputs):
@@ -48,9 +48,19 @@ class Fragments(Inputs):
 
 
 def run_fragment_shader(program, fragments, uniforms):
-    """Call the fragment shader; return ``(F, 4)`` float32 RGBA and the discard mask."""
-    out = program.fragment(fragments, uniforms)
-    n = len(fragments)
+    """Call the fragment shader; return ``(F, 4)`` float32 RGBA and the discard mask.
+
+    A compiled shader (:mod:`parvo.jit`) gets its inputs as named tuples: ``fragments`` from
+    :func:`parvo.jit.fragment_inputs`, ``uniforms`` from :func:`parvo.jit.uniform_inputs`.
+    """
+    if program.jit:
+        from .jit import run_compiled_fragment_shader
+
+        out, discarded = run_compiled_fragment_shader(program, fragments, uniforms)
+        n = len(fragments.frag_coord)
+    else:
+        out = program.fragment(fragments, uniforms)
+        discarded, n = fragments.discarded, len(fragments)
     rgba = np.asarray(out) if out is not None else None
     if rgba is None or rgba.ndim != 2 or rgba.shape[0] != n or rgba.shape[1] not in (3, 4) \
             or rgba.dtype.kind not in "fiub":
@@ -61,4 +71,4 @@ def run_fragment_shader(program, fragments, uniforms):
         )
     if rgba.shape[1] == 3:
         rgba = np.concatenate([rgba, np.ones((n, 1), rgba.dtype)], axis=1)
-    return np.ascontiguousarray(rgba, dtype=np.float32), fragments.discarded
+    return np.ascontiguousarray(rgba, dtype=np.float32), discarded

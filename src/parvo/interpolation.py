@@ -9,11 +9,17 @@ screen-space derivatives a property of any per-fragment array:
     dFdxCoarse / dFdyCoarse   one value per quad, from its lower-left pixel
     fwidth(a) = |dFdx(a)| + |dFdy(a)|
 
+Each works on NumPy arrays, and inside a fragment shader compiled by Numba (:mod:`parvo.jit`)
+on (F,) and (F, k) arrays, with the same results.
+
 Smooth varyings are perspective-correct (eq. 14.9), ``noperspective`` ones linear in window
 space, ``flat`` ones the provoking vertex's value (§14.6).
 """
 
 import numpy as np
+from numba import njit
+from numba.core import types
+from numba.extending import overload
 
 from ._kernels.interp import interpolate_quads
 from .errors import ShapeError
@@ -94,3 +100,65 @@ def fwidth(a):
 def fwidthCoarse(a):
     """|dFdxCoarse(a)| + |dFdyCoarse(a)|."""
     return np.abs(dFdxCoarse(a)) + np.abs(dFdyCoarse(a))
+
+
+# The same functions inside a compiled fragment shader: pixel m of each quad gets the
+# difference between pixels HI[m] and LO[m] of its quad.
+_PAIRS = {dFdxFine: ((0, 0, 2, 2), (1, 1, 3, 3)), dFdyFine: ((0, 1, 0, 1), (2, 3, 2, 3)),
+          dFdxCoarse: ((0, 0, 0, 0), (1, 1, 1, 1)), dFdyCoarse: ((0, 0, 0, 0), (2, 2, 2, 2))}
+
+
+@njit(nogil=True, cache=True)
+def _quad_difference(a, lo, hi):
+    n = a.shape[0]
+    if n % 4:
+        raise ValueError("derivatives need a per-fragment array whose first axis is a "
+                         "multiple of 4 (fragments come in 2x2 quads)")
+    d = np.empty_like(a)
+    for q in range(0, n, 4):
+        for m in range(4):
+            d[q + m] = a[q + hi[m]] - a[q + lo[m]]
+    return d
+
+
+@njit(nogil=True, cache=True)
+def _quad_difference_rows(a, lo, hi):
+    n, k = a.shape
+    if n % 4:
+        raise ValueError("derivatives need a per-fragment array whose first axis is a "
+                         "multiple of 4 (fragments come in 2x2 quads)")
+    d = np.empty_like(a)
+    for q in range(0, n, 4):
+        for m in range(4):
+            for c in range(k):
+                d[q + m, c] = a[q + hi[m], c] - a[q + lo[m], c]
+    return d
+
+
+def _derivative_jit(fn):
+    lo, hi = _PAIRS[fn]
+
+    def typer(a):
+        if isinstance(a, types.Array) and a.ndim == 1:
+            return lambda a: _quad_difference(a, lo, hi)
+        if isinstance(a, types.Array) and a.ndim == 2:
+            return lambda a: _quad_difference_rows(a, lo, hi)
+        return None
+
+    overload(fn)(typer)
+
+
+for _fn in _PAIRS:
+    _derivative_jit(_fn)
+
+
+@overload(fwidth)
+def _fwidth_jit(a):
+    if isinstance(a, types.Array):
+        return lambda a: np.abs(dFdxFine(a)) + np.abs(dFdyFine(a))
+
+
+@overload(fwidthCoarse)
+def _fwidth_coarse_jit(a):
+    if isinstance(a, types.Array):
+        return lambda a: np.abs(dFdxCoarse(a)) + np.abs(dFdyCoarse(a))

@@ -18,6 +18,7 @@ from .errors import ParvoError, ShaderError, ShapeError
 from .fragment import BUILTINS, Fragments, run_fragment_shader
 from .framebuffer import Framebuffer
 from .interpolation import interpolate
+from .jit import fragment_inputs, uniform_inputs
 from .per_fragment import apply_fragment_ops, write_visible
 from .program import Inputs, Program
 from .rasterization import rasterize, resolve_visibility, setup_triangles, visible_quads
@@ -90,6 +91,8 @@ def draw(framebuffer, program, attributes, indices=None, uniforms=None, *, depth
     if uniforms is not None and not isinstance(uniforms, dict):
         raise ShapeError(f"uniforms must be a dict of name -> value, got {type(uniforms).__name__}")
     u = Inputs(uniforms or {})
+    if program.jit:
+        u = uniform_inputs(u)  # what a compiled fragment shader gets
     with _blas_on_calling_thread():
         return _draw(framebuffer, program, attrs, n, triangles, u, state)
 
@@ -229,15 +232,18 @@ def thread_pool(threads):
     return _POOL[threads]
 
 
-def _shader_threads(chunks):
+def _shader_threads(chunks, program):
     """How many chunks to shade at once: the thread count, if the kernels allow it.
 
     Shaders run concurrently only under Numba's thread-safe layers (omp, tbb): the
-    kernels a shader calls are then launched from several threads at once.
+    kernels a shader calls are then launched from several threads at once. A compiled shader
+    runs on one thread at a time unless it releases the GIL (``numba.njit(nogil=True)``).
     """
     import numba
 
     n = min(pool_threads(), chunks)
+    if program.jit and not program.fragment.targetoptions.get("nogil"):
+        return 1
     if n <= 1:
         return 1
     try:
@@ -268,7 +274,7 @@ def _shade(ctx, quads, keep_z):
         q1 = min(q0 + CHUNK_QUADS, len(quads))
         values, coord = interpolate(setup, quads, q0, q1, clipped.varyings, layout.modes)
         tri = quads.tri[q0:q1]
-        frags = Fragments(
+        frags = (fragment_inputs if program.jit else Fragments)(
             layout.unpack(values),
             frag_coord=coord,
             front_facing=np.repeat(setup.front[tri], 4),
@@ -282,7 +288,7 @@ def _shade(ctx, quads, keep_z):
             z[4 * q0 : 4 * q1] = coord[:, 2]
 
     starts = range(0, len(quads), CHUNK_QUADS)
-    threads = _shader_threads(len(starts))
+    threads = _shader_threads(len(starts), program)
     if threads == 1:
         for q0 in starts:
             chunk(q0)

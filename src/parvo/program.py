@@ -19,9 +19,18 @@ in window space), like GLSL's interpolation qualifiers.
 
 from .errors import ShaderError, StateError
 
-__all__ = ["Program", "Inputs", "QUALIFIERS"]
+__all__ = ["Program", "Inputs", "QUALIFIERS", "is_compiled"]
 
 QUALIFIERS = ("smooth", "flat", "noperspective")
+
+
+def is_compiled(fn):
+    """Whether ``fn`` is a function compiled by Numba (a ``numba.njit`` dispatcher)."""
+    if not type(fn).__module__.startswith("numba."):
+        return False
+    from numba.core.dispatcher import Dispatcher
+
+    return isinstance(fn, Dispatcher)
 
 
 class Inputs(dict):
@@ -44,7 +53,9 @@ class Program:
     vertex : callable ``(attributes, uniforms) -> dict``
         Returns ``"gl_Position"`` ``(N, 4)`` and named varyings ``(N,)`` or ``(N, k)``.
     fragment : callable ``(fragments, uniforms) -> (F, 4) or (F, 3)``
-        Gets a :class:`parvo.fragment.Fragments`; may call ``fragments.discard(mask)``.
+        Gets a :class:`parvo.fragment.Fragments`; may call ``fragments.discard(mask)``. A
+        function compiled with ``numba.njit`` runs compiled and gets named tuples instead
+        (see :mod:`parvo.jit`).
     qualifiers : dict, optional
         Varying name -> ``"smooth"`` (default), ``"flat"`` or ``"noperspective"``.
     compiled : callable ``(uniforms, varying_layout) -> stage or None``, optional
@@ -59,6 +70,11 @@ class Program:
             raise ShaderError(
                 f"fragment must be a callable (fragments, uniforms), got {fragment!r}"
             )
+        if is_compiled(vertex):
+            raise ShaderError(
+                "the vertex shader must be a Python function over NumPy arrays (it runs once "
+                "per draw); only the fragment shader may be compiled with numba.njit"
+            )
         qualifiers = dict(qualifiers or {})
         for name, q in qualifiers.items():
             if q not in QUALIFIERS:
@@ -69,6 +85,7 @@ class Program:
         self.fragment = fragment
         self.qualifiers = qualifiers
         self.compiled = compiled
+        self.jit = is_compiled(fragment)  # a Numba fragment shader (parvo.jit)
 
     def qualifier(self, name):
         """The interpolation qualifier of varying ``name``."""

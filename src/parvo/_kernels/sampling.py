@@ -286,6 +286,20 @@ def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, gra
                              grads, lods, bias, max_aniso, qst, use, acc, out)
 
 
+@njit(cache=True, nogil=True)
+def sample_2d_serial(data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads,
+                     lods, bias, out):
+    """:func:`sample_2d` on the calling thread, quad after quad: for code that already has a
+    thread of its own (a compiled fragment shader's chunk). The same result."""
+    max_aniso = params[3] if codes[0] >= 2 else 1.0
+    qst = np.empty((4, 2))
+    use = np.empty(4, np.bool_)
+    acc = np.empty((4, 4))
+    for g in range((st.shape[0] + 3) // 4):
+        _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads,
+                     lods, bias, max_aniso, qst, use, acc, out)
+
+
 @njit(cache=True, _nrt=False)
 def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,
                  bias, max_aniso, qst, use, acc, out):

@@ -9,13 +9,19 @@
 
 ``sampler`` is a :class:`parvo.Texture`; ``uv`` is (F, 2) with t = 0 the image's bottom row.
 Results are (F, 4) float32 RGBA. A non-finite coordinate samples (0, 0, 0, 0).
+
+``texture``, ``textureLod``, ``textureGrad`` and ``textureSize`` also work inside a fragment
+shader compiled by Numba (:mod:`parvo.jit`), with the same results.
 """
 
 import numpy as np
+from numba import njit
+from numba.core import types
+from numba.extending import overload
 
 from .._kernels import sampling as _k
 from ..errors import ShapeError
-from .texture import Texture
+from .texture import Sampler, Texture
 
 __all__ = ["texture", "textureLod", "textureGrad", "texelFetch", "textureSize",
            "textureQueryLod"]
@@ -131,3 +137,78 @@ def textureQueryLod(sampler, uv):
     _k.query_lod(st, ws, hs, np.array([sampler.base_level, sampler.q], np.int64), s.codes(),
                  s.params(), out)
     return out
+
+
+# The same functions inside a fragment shader compiled by Numba (see :mod:`parvo.jit`), where
+# the sampler is the texture's :data:`Sampler` tuple: the same kernels, on the shader's thread.
+
+def _is_sampler(t):
+    return isinstance(t, types.BaseNamedTuple) and t.instance_class is Sampler
+
+
+@njit(nogil=True, cache=True)
+def _jit_sample(sampler, uv, mode, grads, lods, bias):
+    F = uv.shape[0]
+    if uv.shape[1] != 2:
+        raise ValueError("texture functions: coordinates must be an (F, 2) array")
+    st = np.empty((F, 2))
+    for i in range(F):
+        st[i, 0], st[i, 1] = uv[i, 0], uv[i, 1]
+    out = np.empty((F, 4), np.float32)
+    s = sampler
+    _k.sample_2d_serial(s.data, s.offs, s.ws, s.hs, s.levels, s.codes, s.params, s.border, st,
+                        mode, grads, lods, bias, out)
+    return out
+
+
+@njit(nogil=True, cache=True)
+def _jit_per_fragment(value, n):
+    out = np.empty(n)
+    out[:] = value
+    return out
+
+
+@overload(texture)
+def _texture_jit(sampler, uv, bias=0.0):
+    if _is_sampler(sampler):
+        def impl(sampler, uv, bias=0.0):
+            if uv.shape[0] % 4:
+                raise ValueError("texture: coordinates must come in 2x2 quads (a multiple of "
+                                 "4 rows, as in a fragment shader)")
+            return _jit_sample(sampler, uv, 0, np.zeros((0, 4)), np.zeros(0),
+                               _jit_per_fragment(bias, uv.shape[0]))
+        return impl
+
+
+@overload(textureLod)
+def _texture_lod_jit(sampler, uv, lod):
+    if _is_sampler(sampler):
+        def impl(sampler, uv, lod):
+            n = uv.shape[0]
+            return _jit_sample(sampler, uv, 2, np.zeros((0, 4)), _jit_per_fragment(lod, n),
+                               np.zeros(n))
+        return impl
+
+
+@overload(textureGrad)
+def _texture_grad_jit(sampler, uv, dPdx, dPdy):
+    if _is_sampler(sampler):
+        def impl(sampler, uv, dPdx, dPdy):
+            n = uv.shape[0]
+            if dPdx.shape != uv.shape or dPdy.shape != uv.shape:
+                raise ValueError("textureGrad: dPdx and dPdy must have the shape of uv")
+            grads = np.empty((n, 4))
+            for i in range(n):
+                grads[i, 0], grads[i, 1] = dPdx[i, 0], dPdx[i, 1]
+                grads[i, 2], grads[i, 3] = dPdy[i, 0], dPdy[i, 1]
+            return _jit_sample(sampler, uv, 1, grads, np.zeros(0), np.zeros(n))
+        return impl
+
+
+@overload(textureSize)
+def _texture_size_jit(sampler, lod=0):
+    if _is_sampler(sampler):
+        def impl(sampler, lod=0):
+            level = sampler.levels[0] + lod
+            return max(1, sampler.ws[0] >> level), max(1, sampler.hs[0] >> level)
+        return impl

@@ -6,15 +6,20 @@ flipped once here. Fewer than 4 channels expand as GL's formats do: R -> (R, 0, 
 RG -> (R, G, 0, 1), RGB -> (R, G, B, 1). uint8 texels become c / 255 (normalized, §2.3.5).
 """
 
+from collections import namedtuple
+
 import numpy as np
 
 from ..errors import ShapeError, StateError
 from .state import SamplerState
 
-__all__ = ["Texture", "mip_level_count", "mip_level_size", "box_downsample",
+__all__ = ["Texture", "Sampler", "mip_level_count", "mip_level_size", "box_downsample",
            "srgb_to_linear", "linear_to_srgb"]
 
 MAX_TEXTURE_SIZE = 16384
+
+#: A texture as the sampling kernels and compiled shaders take it (:meth:`Texture.sampler_arrays`).
+Sampler = namedtuple("Sampler", "data offs ws hs levels codes params border")
 
 
 def mip_level_count(width, height):
@@ -292,12 +297,13 @@ class Texture:
         return self._packed
 
     def sampler_arrays(self):
-        """What the filtering kernels take: data, offs, ws, hs (:meth:`packed`), levels
-        (base_level, q), the sampler's codes and params, and the border colour."""
+        """What the filtering kernels take, a :data:`Sampler`: data, offs, ws, hs
+        (:meth:`packed`), levels (base_level, q), the sampler's codes and params, and the
+        border colour."""
         self._check_complete()
         data, offs, ws, hs = self.packed()
-        return (data, offs, ws, hs, np.array([self.base_level, self.q], np.int64),
-                self.state.codes(), self.state.params(), self.border())
+        return Sampler(data, offs, ws, hs, np.array([self.base_level, self.q], np.int64),
+                       self.state.codes(), self.state.params(), self.border())
 
     def __repr__(self):
         return (f"Texture({self.width}x{self.height}, {self.channels} channels, "

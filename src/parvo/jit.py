@@ -1,0 +1,117 @@
+"""Fragment shaders compiled by Numba.
+
+A fragment shader decorated with ``numba.njit`` runs compiled. parvo calls it as it calls a
+NumPy shader, on chunks of fragments in 2x2 quads, and it returns ``(F, 4)`` RGBA or
+``(F, 3)`` RGB; it can loop over the fragments, so it pays for no temporaries::
+
+    @numba.njit(nogil=True, cache=True)
+    def fragment(f, u):
+        base = parvo.texture(u.tex, f.uv)            # level of detail from the quads
+        out = np.empty((len(f.helper), 4), np.float32)
+        for i in range(len(out)):
+            d = max(f.normal[i, 0] * u.light[0] + f.normal[i, 1] * u.light[1]
+                    + f.normal[i, 2] * u.light[2], 0.0)
+            out[i, :3] = base[i, :3] * d
+            out[i, 3] = 1.0
+        return out
+
+    prog = parvo.Program(vertex, fragment)
+
+What it gets are named tuples, which Numba compiles:
+
+``f`` (:func:`fragment_inputs`)
+    every varying by name, ``(F,)`` or ``(F, k)`` float32; ``frag_coord`` ``(F, 4)`` float32,
+    ``front_facing`` and ``helper`` ``(F,)`` bool, ``primitive_id`` ``(F,)`` int64, as a NumPy
+    shader gets them; ``discarded`` ``(F,)`` bool, all False, which the shader sets where it
+    discards (GLSL ``discard``; a NumPy shader calls ``f.discard(mask)``).
+``u`` (:func:`uniform_inputs`)
+    every uniform by name: numbers and bools as they are, arrays as arrays (lists and tuples
+    of numbers become arrays), a :class:`parvo.Texture` as its :data:`~parvo.textures.Sampler`.
+
+Inside the shader, ``parvo.texture``, ``textureLod``, ``textureGrad``, ``textureSize``,
+``dFdx``, ``dFdy`` (with their ``Fine`` and ``Coarse`` forms), ``fwidth`` and
+``fwidthCoarse`` work on arrays as in a NumPy shader, with the same results. With
+``nogil=True`` chunks are shaded on all of parvo's threads at once (see
+:func:`parvo.set_num_threads`); without it, one after another. Under ``NUMBA_DISABLE_JIT=1``
+the shader is a plain Python function and gets a NumPy shader's inputs, which it can read the
+same way.
+"""
+
+import keyword
+from collections import namedtuple
+
+import numpy as np
+
+from .errors import ShaderError
+from .textures import Texture
+
+__all__ = ["uniform_inputs", "fragment_inputs", "run_compiled_fragment_shader"]
+
+FRAGMENT_BUILTINS = ("frag_coord", "front_facing", "helper", "primitive_id", "discarded")
+
+# One named-tuple class per set of names, so Numba sees the same type, and compiles the
+# shader once, from chunk to chunk and draw to draw.
+_TUPLES = {}
+
+
+def _tuple_class(kind, names):
+    key = (kind, names)
+    if key not in _TUPLES:
+        _TUPLES[key] = namedtuple(kind, names)
+    return _TUPLES[key]
+
+
+def _check_name(name, what):
+    if not (isinstance(name, str) and name.isidentifier() and not keyword.iskeyword(name)
+            and not name.startswith("_")):
+        raise ShaderError(f"{what} {name!r} cannot be a field of a compiled shader's inputs: "
+                          f"names must be Python identifiers not starting with '_'")
+
+
+def uniform_inputs(uniforms):
+    """The uniforms as a compiled shader gets them: a named tuple (see the module's doc)."""
+    values = []
+    for name, value in uniforms.items():
+        _check_name(name, "uniform")
+        if isinstance(value, Texture):
+            value = value.sampler_arrays()
+        elif isinstance(value, (bool, int, float, np.bool_, np.number)):
+            pass
+        elif isinstance(value, (np.ndarray, list, tuple)) and \
+                np.asarray(value).dtype.kind in "biuf":
+            value = np.ascontiguousarray(value)
+        else:
+            raise ShaderError(
+                f"uniform {name!r} ({type(value).__name__}) cannot go into a compiled shader; "
+                f"accepted: numbers, bools, numeric arrays (or lists and tuples of numbers) "
+                f"and parvo.Texture")
+        values.append(value)
+    return _tuple_class("Uniforms", tuple(uniforms))(*values)
+
+
+def fragment_inputs(varyings, frag_coord, front_facing, helper, primitive_id):
+    """A chunk of fragments as a compiled shader gets it: a named tuple of the varyings (a
+    dict name -> array) and the built-in inputs, with ``discarded`` all False."""
+    for name in varyings:
+        _check_name(name, "varying")
+    cls = _tuple_class("Fragments", tuple(varyings) + FRAGMENT_BUILTINS)
+    return cls(*varyings.values(), frag_coord, front_facing, helper, primitive_id,
+               np.zeros(len(frag_coord), np.bool_))
+
+
+def run_compiled_fragment_shader(program, fragments, uniforms):
+    """Call the compiled fragment shader; return what it returned and the discard mask.
+
+    A shader Numba cannot compile for these inputs is a :class:`parvo.ShaderError` that says
+    why, as Numba does.
+    """
+    from numba.core.errors import TypingError
+
+    try:
+        out = program.fragment(fragments, uniforms)
+    except TypingError as err:
+        name = getattr(program.fragment, "__name__", "fragment")
+        raise ShaderError(f"the compiled fragment shader {name!r} does not compile for its "
+                          f"inputs (f: {', '.join(fragments._fields)}; u: "
+                          f"{', '.join(uniforms._fields) or 'none'}):\n{err}") from None
+    return out, fragments.discarded

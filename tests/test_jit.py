@@ -1,0 +1,172 @@
+"""Fragment shaders compiled by Numba (parvo.jit): the same images as NumPy shaders."""
+
+import numba
+import numpy as np
+import pytest
+
+import parvo
+from parvo.jit import fragment_inputs, uniform_inputs
+
+RNG = np.random.default_rng(7)
+TEX = parvo.Texture(RNG.integers(0, 256, (32, 32, 4), dtype=np.uint8), mipmaps=True,
+                    min_filter="linear_mipmap_linear", max_anisotropy=4)
+# A triangle leaning away from the camera, so the level of detail changes across it.
+P = np.array([[-0.9, -0.9, 0.2, 1.0], [2.7, -2.7, 0.0, 3.0], [0.0, 2.4, 1.0, 3.0]], np.float32)
+UV = np.array([[0, 0], [3, 0], [1, 4]], np.float32)
+SHADE = np.array([0.2, 1.0, 0.6], np.float32)
+
+
+def vertex(v, u):
+    return {"gl_Position": v.p, "uv": v.uv, "shade": v.shade}
+
+
+def numpy_fragment(f, u):
+    base = parvo.texture(u.tex, f.uv)
+    out = base * f.shade[:, None]
+    out[:, 3] = parvo.fwidth(f.uv)[:, 0] * u.gain
+    f.discard(f.frag_coord[:, 0] < u.cut)
+    return out
+
+
+@numba.njit(nogil=True)
+def compiled_fragment(f, u):
+    base = parvo.texture(u.tex, f.uv)
+    width = parvo.fwidth(f.uv)
+    out = np.empty((len(f.helper), 4), np.float32)
+    for i in range(len(out)):
+        for c in range(4):
+            out[i, c] = base[i, c] * f.shade[i]
+        out[i, 3] = width[i, 0] * u.gain
+        if f.frag_coord[i, 0] < u.cut:
+            f.discarded[i] = True
+    return out
+
+
+@numba.njit  # holds the GIL: its chunks are shaded one at a time
+def compiled_no_nogil(f, u):
+    return parvo.texture(u.tex, f.uv)
+
+
+def _draw(fragment, size=48, **state):
+    fb = parvo.Framebuffer(size, size).clear(color=(0.1, 0.2, 0.3, 1.0))
+    stats = parvo.draw(fb, parvo.Program(vertex, fragment), {"p": P, "uv": UV, "shade": SHADE},
+                       uniforms={"tex": TEX, "gain": np.float32(0.25), "cut": 9.0,
+                                 "unused": [1, 2, 3]}, **state)
+    return fb.to_array(), stats
+
+
+@pytest.mark.parametrize("state", [dict(depth_test="less"), dict(blend="alpha")])
+def test_compiled_shader_gives_the_numpy_shaders_image(state):
+    want, want_stats = _draw(numpy_fragment, **state)
+    got, got_stats = _draw(compiled_fragment, **state)
+    assert np.array_equal(got, want)
+    assert got_stats == want_stats
+    assert got_stats.discarded > 0 and got_stats.fragments > 500
+    assert len(np.unique(want.reshape(-1, 4), axis=0)) > 100  # textured, not flat
+
+
+def test_compiled_shader_images_do_not_depend_on_threads():
+    threads = parvo.get_num_threads()
+    try:
+        parvo.set_num_threads(1)
+        one = _draw(compiled_fragment, size=300, depth_test="less")[0]
+        parvo.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        every = _draw(compiled_fragment, size=300, depth_test="less")[0]
+        held = _draw(compiled_no_nogil, size=300, depth_test="less")[0]
+    finally:
+        parvo.set_num_threads(threads)
+    assert np.array_equal(one, every)
+    assert np.array_equal(held, _draw(lambda f, u: parvo.texture(u.tex, f.uv), size=300,
+                                      depth_test="less")[0])
+
+
+@numba.njit
+def _derivatives(a):
+    return (parvo.dFdx(a), parvo.dFdy(a), parvo.dFdxFine(a), parvo.dFdyFine(a),
+            parvo.dFdxCoarse(a), parvo.dFdyCoarse(a), parvo.fwidth(a), parvo.fwidthCoarse(a))
+
+
+@pytest.mark.parametrize("shape", [(64,), (64, 3)])
+def test_compiled_derivatives_are_the_numpy_ones(shape):
+    a = RNG.normal(size=shape).astype(np.float32)
+    want = (parvo.dFdx(a), parvo.dFdy(a), parvo.dFdxFine(a), parvo.dFdyFine(a),
+            parvo.dFdxCoarse(a), parvo.dFdyCoarse(a), parvo.fwidth(a), parvo.fwidthCoarse(a))
+    for got, w in zip(_derivatives(a), want, strict=True):
+        assert got.dtype == w.dtype and np.array_equal(got, w)
+    with pytest.raises(ValueError, match="multiple of 4"):
+        _derivatives(a[:6])
+
+
+@numba.njit
+def _lookups(s, uv, bias, lod, gx, gy):
+    return (parvo.texture(s, uv), parvo.texture(s, uv, bias), parvo.textureLod(s, uv, lod),
+            parvo.textureLod(s, uv, 1.5), parvo.textureGrad(s, uv, gx, gy),
+            parvo.textureSize(s, 2))
+
+
+def test_compiled_texture_functions_are_the_numpy_ones():
+    n = 256
+    uv = RNG.uniform(-1, 2, (n, 2)).astype(np.float32)
+    uv[1::4] = uv[::4] + RNG.normal(scale=0.05, size=(n // 4, 2))  # quads of varied size
+    bias, lod = RNG.uniform(-1, 2, n), RNG.uniform(0, 5, n)
+    gx, gy = RNG.normal(scale=0.1, size=(2, n, 2))
+    s = uniform_inputs({"tex": TEX}).tex
+    got = _lookups(s, uv, bias, lod, gx, gy)
+    want = (parvo.texture(TEX, uv), parvo.texture(TEX, uv, bias), parvo.textureLod(TEX, uv, lod),
+            parvo.textureLod(TEX, uv, 1.5), parvo.textureGrad(TEX, uv, gx, gy),
+            parvo.textureSize(TEX, 2))
+    for g, w in zip(got[:5], want[:5], strict=True):
+        assert np.array_equal(g, w)
+    assert got[5] == want[5] == (8, 8)
+    with pytest.raises(ValueError, match="2x2 quads"):
+        _lookups(s, uv[:6], bias[:6], lod[:6], gx[:6], gy[:6])
+
+
+def test_inputs_are_named_tuples_of_arrays():
+    f = fragment_inputs({"uv": np.zeros((8, 2), np.float32)}, np.zeros((8, 4), np.float32),
+                        np.ones(8, bool), np.zeros(8, bool), np.arange(8))
+    assert f._fields == ("uv", "frag_coord", "front_facing", "helper", "primitive_id",
+                         "discarded")
+    assert not f.discarded.any()
+    u = uniform_inputs({"tex": TEX, "k": 2.0, "m": [[1, 0], [0, 1]], "on": True})
+    assert u.tex.data is TEX.sampler_arrays().data and u.m.shape == (2, 2) and u.on is True
+    # The same names give the same class, so Numba compiles a shader once for them.
+    assert type(u) is type(uniform_inputs({"tex": TEX, "k": 3.0, "m": [0], "on": False}))
+
+
+@pytest.mark.parametrize("uniforms, match", [
+    ({"tex": TEX, "gain": 1.0, "cut": 0.0, "name": "bricks"}, "uniform 'name' \\(str\\)"),
+    ({"tex": TEX, "gain": 1.0, "cut": 0.0, "light": None}, "uniform 'light' \\(NoneType\\)"),
+    ({"tex": TEX, "gain": 1.0, "cut": 0.0, "my-gain": 1.0}, "uniform 'my-gain'"),
+])
+def test_uniforms_a_compiled_shader_cannot_take_are_named(uniforms, match):
+    fb = parvo.Framebuffer(8, 8).clear()
+    before = fb.to_array()
+    with pytest.raises(parvo.ShaderError, match=match):
+        parvo.draw(fb, parvo.Program(vertex, compiled_fragment),
+                   {"p": P, "uv": UV, "shade": SHADE}, uniforms=uniforms)
+    assert np.array_equal(fb.to_array(), before)
+
+
+@numba.njit
+def _wrong_shape(f, u):
+    return np.zeros((len(f.helper), 2), np.float32)
+
+
+@numba.njit
+def _does_not_type(f, u):
+    return f.no_such_varying
+
+
+def test_compiled_shader_errors_say_what_is_wrong():
+    fb = parvo.Framebuffer(16, 16).clear()
+    before = fb.to_array()
+    attrs = {"p": P, "uv": UV, "shade": SHADE}
+    with pytest.raises(parvo.ShaderError, match=r"must return a numeric \(\d+, 4\) RGBA"):
+        parvo.draw(fb, parvo.Program(vertex, _wrong_shape), attrs, depth_test="less")
+    with pytest.raises(parvo.ShaderError, match="'_does_not_type' does not compile"):
+        parvo.draw(fb, parvo.Program(vertex, _does_not_type), attrs, depth_test="less")
+    assert np.array_equal(fb.to_array(), before)
+    assert np.all(fb.depth == 1.0)
+    with pytest.raises(parvo.ShaderError, match="only the fragment shader may be compiled"):
+        parvo.Program(compiled_fragment, compiled_fragment)
