@@ -7,8 +7,9 @@ read back to host memory; ratio = parvo / llvmpipe):
 
 1. standard: UV sphere 256 x 128 quads (65k triangles) above a ground quad, a 1024^2 RGBA
    texture sampled linear_mipmap_linear (repeated 8x on the ground), per-fragment Blinn-Phong,
-   one point light, depth test, 1024 x 1024; once as a user NumPy shader, once with the
-   built-in Phong program (parvo.shading.programs.phong, Blinn-Phong highlight).
+   one point light, depth test, 1024 x 1024; once as a user NumPy shader, once as the same
+   shader compiled by Numba (parvo.jit), once with the built-in Phong program
+   (parvo.shading.programs.phong, Blinn-Phong highlight).
 2. dense: the same with a 1024 x 512-quad sphere (1M triangles).
 3. fill: a 64 x 32-quad sphere at 2048 x 2048.
 4. scaling: frame time against triangle count and against pixel count (both paths).
@@ -31,7 +32,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scenes import (Llvmpipe, builtin_uniforms, render_parvo, standard_scene,
+from scenes import (Llvmpipe, builtin_uniforms, jit_program, render_parvo, standard_scene,
                     user_program)
 
 import parvo
@@ -56,6 +57,9 @@ def compare(name, objects, size, frames, rows, builtin=True):
     prog = user_program(textured)
     t_user = timed(lambda: render_parvo(objects, size, prog), frames)
     rows.append((name, "user NumPy shader", t_user, t_gl))
+    prog = jit_program(textured)
+    t_jit = timed(lambda: render_parvo(objects, size, prog), frames)
+    rows.append((name, "user Numba shader", t_jit, t_gl))
     if builtin:
         from parvo.shading import programs
 
@@ -77,13 +81,13 @@ def in_fresh_process(code, env=None):
 
 FIRST_FRAME = """
     import time; t0 = time.perf_counter()
-    from scenes import builtin_uniforms, render_parvo, standard_scene, user_program
+    from scenes import builtin_uniforms, jit_program, render_parvo, standard_scene, user_program
     objects = standard_scene(1024, textured=True)
-    if {builtin}:
+    if {path!r} == "builtin":
         from parvo.shading import programs
         render_parvo(builtin_uniforms(objects), 1024, programs.phong)
     else:
-        render_parvo(objects, 1024, user_program(True))
+        render_parvo(objects, 1024, (jit_program if {path!r} == "jit" else user_program)(True))
     print(time.perf_counter() - t0)
 """
 PEAK_MEMORY = """
@@ -132,11 +136,11 @@ def main():
     t_import = float(in_fresh_process(
         "import time; t0 = time.perf_counter(); import parvo; print(time.perf_counter() - t0)"))
     first = {}
-    for builtin in (False, True):
-        code = FIRST_FRAME.format(builtin=builtin)
-        first[builtin, "warm"] = float(in_fresh_process(code))
+    for path in ("user", "jit", "builtin"):
+        code = FIRST_FRAME.format(path=path)
+        first[path, "warm"] = float(in_fresh_process(code))
         with tempfile.TemporaryDirectory() as cache:
-            first[builtin, "cold"] = float(in_fresh_process(code, {"NUMBA_CACHE_DIR": cache}))
+            first[path, "cold"] = float(in_fresh_process(code, {"NUMBA_CACHE_DIR": cache}))
     peak = float(in_fresh_process(PEAK_MEMORY))
 
     import numba
@@ -166,13 +170,15 @@ def main():
     for s, tu, tb in pix_rows:
         lines.append(f"| {s} x {s} | {tu * 1e3:.1f} | {tu * 1e9 / s / s:.1f} | "
                      f"{tb * 1e3:.1f} | {tb * 1e9 / s / s:.1f} |")
-    lines += ["", "| start-up | user NumPy shader | built-in Phong |", "| --- | ---: | ---: |",
-              f"| `import parvo` | {t_import:.2f} s | |",
-              f"| first frame, fresh process, warm compile cache | {first[False, 'warm']:.2f} s "
-              f"| {first[True, 'warm']:.2f} s |",
-              f"| first frame ever (cold compile cache) | {first[False, 'cold']:.1f} s "
-              f"| {first[True, 'cold']:.1f} s |",
-              f"| peak memory of a 4096 x 4096 frame | {peak:.0f} MiB | |", ""]
+    paths = ("user", "jit", "builtin")
+    lines += ["", "| start-up | user NumPy shader | user Numba shader | built-in Phong |",
+              "| --- | ---: | ---: | ---: |",
+              f"| `import parvo` | {t_import:.2f} s | | |",
+              "| first frame, fresh process, warm compile cache | "
+              + " | ".join(f"{first[p, 'warm']:.2f} s" for p in paths) + " |",
+              "| first frame ever (cold compile cache) | "
+              + " | ".join(f"{first[p, 'cold']:.1f} s" for p in paths) + " |",
+              f"| peak memory of a 4096 x 4096 frame | {peak:.0f} MiB | | |", ""]
     text = "\n".join(lines)
     print(text)
     if args.write:
