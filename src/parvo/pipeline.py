@@ -157,11 +157,16 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     return stats
 
 
+# The number of bits set in a quad's 4-bit coverage mask.
+_COVERED = np.array([bin(m).count("1") for m in range(16)], np.int64)
+
+
 def _count(stats, quads, kill):
-    covered = np.unpackbits(quads.mask[:, None], axis=1, bitorder="little")[:, :4].ravel() == 1
     stats.quads = len(quads)
-    stats.fragments = int(covered.sum())
-    stats.discarded = int((kill & covered).sum())
+    stats.fragments = int(_COVERED[quads.mask].sum())
+    if kill.any():
+        covered = (quads.mask[:, None] >> np.arange(4, dtype=np.uint8)) & 1 == 1
+        stats.discarded = int((kill & covered.reshape(-1)).sum())
 
 
 def set_num_threads(n):

@@ -70,15 +70,24 @@ def _equation(code, s, d, fs, fd):
 def write_visible(color, qx, qy, qmask, q0, q1, rgba, cmask):
     """Opaque path: write each covered fragment's colour (pixels have one writer each)."""
     H, W = color.shape[0], color.shape[1]
+    every = cmask[0] and cmask[1] and cmask[2] and cmask[3]
     for i in prange(q1 - q0):
         q = q0 + i
+        bits = qmask[q]
         for k in range(4):
-            if qmask[q] >> k & 1:
+            if bits >> k & 1:
                 x, y = qx[q] + (k & 1), qy[q] + (k >> 1)
                 if x < W and y < H:
-                    for c in range(4):
-                        if cmask[c]:
-                            color[y, x, c] = _clamp01(rgba[4 * i + k, c])
+                    f = 4 * i + k
+                    if every:
+                        color[y, x, 0] = _clamp01(rgba[f, 0])
+                        color[y, x, 1] = _clamp01(rgba[f, 1])
+                        color[y, x, 2] = _clamp01(rgba[f, 2])
+                        color[y, x, 3] = _clamp01(rgba[f, 3])
+                    else:
+                        for c in range(4):
+                            if cmask[c]:
+                                color[y, x, c] = _clamp01(rgba[f, c])
 
 
 @njit(cache=True)
