@@ -1,10 +1,13 @@
 """Fragment shaders compiled by Numba (parvo.jit): the same images as NumPy shaders."""
 
+import pickle
+
 import numba
 import numpy as np
 import pytest
 
 import parvo
+import parvo.jit
 from parvo.jit import fragment_inputs, uniform_inputs
 
 RNG = np.random.default_rng(7)
@@ -130,8 +133,17 @@ def test_inputs_are_named_tuples_of_arrays():
     assert not f.discarded.any()
     u = uniform_inputs({"tex": TEX, "k": 2.0, "m": [[1, 0], [0, 1]], "on": True})
     assert u.tex.data is TEX.sampler_arrays().data and u.m.shape == (2, 2) and u.on is True
-    # The same names give the same class, so Numba compiles a shader once for them.
+    # The same names give the same class, so Numba compiles a shader once for them, and it
+    # pickles by a name that gives it back in another process (Numba's cache of a shader).
     assert type(u) is type(uniform_inputs({"tex": TEX, "k": 3.0, "m": [0], "on": False}))
+    assert pickle.loads(pickle.dumps(type(u))) is type(u)
+    name = type(f).__name__
+    assert name == "Fragments_2uv_10frag_coord_12front_facing_6helper_12primitive_id_9discarded"
+    del parvo.jit._TUPLES["Fragments", f._fields]
+    again = getattr(parvo.jit, name)
+    assert again.__name__ == name and again._fields == f._fields
+    with pytest.raises(AttributeError):
+        getattr(parvo.jit, name + "x")
 
 
 @pytest.mark.parametrize("uniforms, match", [

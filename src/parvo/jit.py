@@ -50,15 +50,36 @@ __all__ = ["uniform_inputs", "fragment_inputs", "run_compiled_fragment_shader"]
 FRAGMENT_BUILTINS = ("frag_coord", "front_facing", "helper", "primitive_id", "discarded")
 
 # One named-tuple class per set of names, so Numba sees the same type, and compiles the
-# shader once, from chunk to chunk and draw to draw.
+# shader once, from chunk to chunk and draw to draw. Each is named after its fields
+# ("Uniforms_3tex_5scale") and found by that name as an attribute of this module, so it
+# pickles, and Numba's cache of a shader (``cache=True``) works in the next process too.
 _TUPLES = {}
 
 
 def _tuple_class(kind, names):
     key = (kind, names)
     if key not in _TUPLES:
-        _TUPLES[key] = namedtuple(kind, names)
+        cls = namedtuple(kind, names)
+        cls.__name__ = cls.__qualname__ = kind + "_" + "_".join(f"{len(n)}{n}" for n in names)
+        cls.__module__ = __name__
+        _TUPLES[key] = cls
     return _TUPLES[key]
+
+
+def __getattr__(name):
+    kind, _, rest = name.partition("_")
+    if kind in ("Uniforms", "Fragments") and name.startswith(kind + "_"):
+        names = []
+        while rest:
+            digits = len(rest) - len(rest.lstrip("0123456789"))
+            if not digits:
+                break
+            n = int(rest[:digits])
+            names.append(rest[digits : digits + n])
+            rest = rest[digits + n :].removeprefix("_")
+        if _tuple_class(kind, tuple(names)).__name__ == name:
+            return _tuple_class(kind, tuple(names))
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _check_name(name, what):
