@@ -30,7 +30,9 @@ What it gets are named tuples, which Numba compiles:
 
 Inside the shader, ``parvo.texture``, ``textureLod``, ``textureGrad``, ``textureSize``,
 ``dFdx``, ``dFdy`` (with their ``Fine`` and ``Coarse`` forms), ``fwidth`` and
-``fwidthCoarse`` work on arrays as in a NumPy shader, with the same results. With
+``fwidthCoarse`` work on arrays as in a NumPy shader, with the same results. Numba's default
+error model raises ``ZeroDivisionError`` on a float division by zero (a helper fragment's
+normal may be zero); ``error_model="numpy"`` gives inf or NaN, as NumPy does. With
 ``nogil=True`` chunks are shaded on all of parvo's threads at once (see
 :func:`parvo.set_num_threads`); without it, one after another. Under ``NUMBA_DISABLE_JIT=1``
 the shader is a plain Python function and gets a NumPy shader's inputs, which it can read the
