@@ -110,19 +110,7 @@ _PAIRS = {dFdxFine: ((0, 0, 2, 2), (1, 1, 3, 3)), dFdyFine: ((0, 1, 0, 1), (2, 3
 
 @njit(nogil=True, cache=True)
 def _quad_difference(a, lo, hi):
-    n = a.shape[0]
-    if n % 4:
-        raise ValueError("derivatives need a per-fragment array whose first axis is a "
-                         "multiple of 4 (fragments come in 2x2 quads)")
-    d = np.empty_like(a)
-    for q in range(0, n, 4):
-        for m in range(4):
-            d[q + m] = a[q + hi[m]] - a[q + lo[m]]
-    return d
-
-
-@njit(nogil=True, cache=True)
-def _quad_difference_rows(a, lo, hi):
+    """(F, k) a: d[4 q + m] = a[4 q + hi[m]] - a[4 q + lo[m]], column by column."""
     n, k = a.shape
     if n % 4:
         raise ValueError("derivatives need a per-fragment array whose first axis is a "
@@ -140,9 +128,9 @@ def _derivative_jit(fn):
 
     def typer(a):
         if isinstance(a, types.Array) and a.ndim == 1:
-            return lambda a: _quad_difference(a, lo, hi)
+            return lambda a: _quad_difference(a[:, np.newaxis], lo, hi)[:, 0]
         if isinstance(a, types.Array) and a.ndim == 2:
-            return lambda a: _quad_difference_rows(a, lo, hi)
+            return lambda a: _quad_difference(a, lo, hi)
         return None
 
     overload(fn)(typer)

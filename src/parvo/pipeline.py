@@ -161,12 +161,16 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
 _COVERED = np.array([bin(m).count("1") for m in range(16)], np.int64)
 
 
+def _covered(quads):
+    """(4 Q,) bool: whether fragment 4 q + k (pixel k of quad q) is covered."""
+    return ((quads.mask[:, None] >> np.arange(4, dtype=np.uint8)) & 1 == 1).reshape(-1)
+
+
 def _count(stats, quads, kill):
     stats.quads = len(quads)
     stats.fragments = int(_COVERED[quads.mask].sum())
     if kill.any():
-        covered = (quads.mask[:, None] >> np.arange(4, dtype=np.uint8)) & 1 == 1
-        stats.discarded = int((kill & covered.reshape(-1)).sum())
+        stats.discarded = int((kill & _covered(quads)).sum())
 
 
 def set_num_threads(n):
@@ -272,8 +276,7 @@ def _shade(ctx, quads, keep_z):
     rgba = np.empty((F, 4), np.float32)
     kill = np.zeros(F, np.bool_)
     z = np.empty(F, np.float32) if keep_z else None
-    bits = (quads.mask[:, None] >> np.arange(4, dtype=np.uint8)) & 1
-    helper_all = (bits == 0).reshape(-1)
+    helper_all = ~_covered(quads)
 
     def chunk(q0):
         q1 = min(q0 + CHUNK_QUADS, len(quads))
