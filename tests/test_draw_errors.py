@@ -281,3 +281,55 @@ def test_nonfinite_positions_are_dropped_and_counted(bad):
     stats = parvo.draw(fb, GOOD, {"p": p[3:], "c": c[3:]}, depth_test="less")
     assert stats.nonfinite == 1 and stats.rasterized == 0 and stats.path == "none"
     assert (fb.depth == 0.7).all() and np.allclose(fb.color, (0.1, 0.2, 0.3, 0.4))
+
+
+# --- a shader that fails, or discards, after some chunks are written ----------------------------
+
+@pytest.fixture(params=[1, 2], ids=["1 thread", "2 threads"])
+def small_chunks(request, monkeypatch):
+    """Chunks of 4 quads, so an 8 x 8 draw is shaded (and written) in 4 chunks."""
+    from parvo import pipeline
+
+    monkeypatch.setattr(pipeline, "CHUNK_QUADS", 4)
+    threads = parvo.get_num_threads()
+    parvo.set_num_threads(min(request.param, __import__("numba").config.NUMBA_NUM_THREADS))
+    yield
+    parvo.set_num_threads(threads)
+
+
+def _late(action):
+    """A fragment shader that does ``action`` in the chunk holding pixel (7, 7) only."""
+    def fragment(f, u):
+        x, y = f.frag_coord[:, 0], f.frag_coord[:, 1]
+        if ((x == 7.5) & (y == 7.5)).any():
+            action(f, (x > 6) & (y > 6))  # the quad of pixels (6..7, 6..7)
+        return f.c
+    return parvo.Program(vs, fragment)
+
+
+def _raise(f, where):
+    raise ZeroDivisionError("in a late chunk")
+
+
+def test_a_late_shader_error_leaves_the_pixels_of_earlier_chunks_as_they_were(small_chunks):
+    fb = fresh()
+    before = fb.color.copy(), fb.depth.copy()
+    with pytest.raises(ZeroDivisionError, match="in a late chunk"):
+        parvo.draw(fb, _late(_raise), {"p": P, "c": C}, depth_test="less")
+    np.testing.assert_array_equal(fb.color, before[0])
+    np.testing.assert_array_equal(fb.depth, before[1])
+
+
+def test_a_late_discard_gives_the_image_of_the_ordered_path(small_chunks):
+    # Visibility first, then a discard in the last chunk: the draw starts again in primitive
+    # order, from the framebuffer as it was (blending with "one, zero" takes that path alone).
+    prog = _late(lambda f, where: f.discard(where))
+    fb, ref = fresh(), fresh()
+    stats = parvo.draw(fb, prog, {"p": P, "c": C}, depth_test="less")
+    parvo.draw(ref, prog, {"p": P, "c": C}, depth_test="less", blend=parvo.Blend("one", "zero"))
+    assert stats.path == "ordered" and stats.discarded == 4
+    np.testing.assert_array_equal(fb.color, ref.color)
+    np.testing.assert_array_equal(fb.depth, ref.depth)
+    # The discarded pixels kept the clear colour and depth.
+    np.testing.assert_array_equal(fb.color[6:, 6:], fresh().color[6:, 6:])
+    assert (fb.depth[6:, 6:] == 0.7).all() and (fb.depth[:6] == 0.25).all()

@@ -1,7 +1,7 @@
 """The fragment processor: runs the fragment shader over arrays of fragments.
 
 The shader gets a :class:`Fragments`: every varying by name (``f.color``, ``(F,)`` or
-``(F, k)`` as the vertex shader returned it) and GL's built-in inputs
+``(F, k)`` as the vertex shader returned it, float32 and C-contiguous) and GL's built-in inputs
 
     frag_coord    (F, 4) float32  gl_FragCoord: (x + 1/2, y + 1/2, window z, 1 / w_clip)
     front_facing  (F,) bool       gl_FrontFacing

@@ -21,28 +21,31 @@ from numba import njit
 from numba.core import types
 from numba.extending import overload
 
-from ._kernels.interp import interpolate_quads
+from ._kernels.interp import interpolate_quads, interpolate_quads_serial
 from .errors import ShapeError
 
 __all__ = ["interpolate", "dFdx", "dFdy", "dFdxFine", "dFdyFine", "dFdxCoarse", "dFdyCoarse",
            "fwidth", "fwidthCoarse"]
 
 
-def interpolate(setup, quads, q0, q1, varyings, modes):
-    """Varyings and gl_FragCoord at the fragments of quads [q0, q1).
+def interpolate(setup, quads, q0, q1, varyings, layout, serial=False):
+    """Varyings and gl_FragCoord at the fragments of quads [q0, q1); ``serial``: on the
+    calling thread only (for a chunk that has a thread of its own).
 
     Returns
     -------
-    values : (F, K) float32, F = 4 (q1 - q0)
+    values : dict name -> (F,) or (F, k) float32, C-contiguous, F = 4 (q1 - q0)
     frag_coord : (F, 4) float32, (x + 1/2, y + 1/2, z_window, 1 / w_clip)
     """
     F = 4 * (q1 - q0)
-    values = np.empty((F, varyings.shape[1]), np.float32)
+    flat = np.empty(F * varyings.shape[1], np.float32)
     coord = np.empty((F, 4), np.float32)
+    base, step = layout.planes(F)
     s = setup
-    interpolate_quads(quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary,
-                      s.prov, varyings, modes, values, coord)
-    return values, coord
+    kernel = interpolate_quads_serial if serial else interpolate_quads
+    kernel(quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary, s.prov, varyings,
+           layout.modes, base, step, flat, coord)
+    return layout.split(flat, F), coord
 
 
 def _quads(a, name):

@@ -20,9 +20,9 @@ NumPy shader, on chunks of fragments in 2x2 quads, and it returns ``(F, 4)`` RGB
 What it gets are named tuples, which Numba compiles:
 
 ``f`` (:func:`fragment_inputs`)
-    every varying by name, ``(F,)`` or ``(F, k)`` float32; ``frag_coord`` ``(F, 4)`` float32,
-    ``front_facing`` and ``helper`` ``(F,)`` bool, ``primitive_id`` ``(F,)`` int64, as a NumPy
-    shader gets them; ``discarded`` ``(F,)`` bool, all False, which the shader sets where it
+    every varying by name, ``(F,)`` or ``(F, k)`` float32 (C-contiguous); ``frag_coord``
+    ``(F, 4)`` float32, ``front_facing`` and ``helper`` ``(F,)`` bool, ``primitive_id``
+    ``(F,)`` int64, as a NumPy shader gets them; ``discarded`` ``(F,)`` bool, all False, which the shader sets where it
     discards (GLSL ``discard``; a NumPy shader calls ``f.discard(mask)``).
 ``u`` (:func:`uniform_inputs`)
     every uniform by name: numbers and bools as they are, arrays as arrays (lists and tuples

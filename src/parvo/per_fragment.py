@@ -15,10 +15,16 @@ from ._kernels import ops as _k
 __all__ = ["write_visible", "apply_fragment_ops"]
 
 
-def write_visible(framebuffer, quads, q0, q1, rgba, state):
-    """Store the colours ``rgba`` (4 (q1 - q0), 4) of the covered fragments of quads [q0, q1)."""
-    _k.write_visible(framebuffer.color, quads.qx, quads.qy, quads.mask, q0, q1, rgba,
-                     state.color_mask)
+def write_visible(framebuffer, quads, q0, q1, rgba, state, old=None, clamp=True):
+    """Store the colours ``rgba`` (4 (q1 - q0), 4) of the covered fragments of quads [q0, q1),
+    clamped to [0, 1]. With ``old`` (the shape of ``rgba``), the colours they replace are
+    kept there: ``write_visible(..., old, state, clamp=False)`` puts them back.
+
+    Pixels have one writer each, so chunks of quads may be written from several threads.
+    """
+    keep = old if old is not None else np.empty((0, 4), np.float32)
+    _k.write_visible(framebuffer.color, quads.qx, quads.qy, quads.mask, q0, q1, rgba, keep,
+                     state.color_mask, clamp)
 
 
 def apply_fragment_ops(framebuffer, quads, q0, q1, rgba, discarded, frag_z, state):

@@ -133,28 +133,65 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
         vis = resolve_visibility(setup, framebuffer.depth, state)
         quads = visible_quads(vis, setup)
         try:
-            shaded = _shade(ctx, quads, keep_z=False)
+            complete = _shade_visible(ctx, quads, framebuffer, state)
         except BaseException:
-            # The shader failed: leave the framebuffer as it was (depth is already resolved).
+            # The shader failed: leave the framebuffer as it was (its colours are back).
             framebuffer.depth[...] = saved_depth
             raise
-        if not shaded[2].any():
-            rgba = shaded[0]
-            for q0 in range(0, len(quads), CHUNK_QUADS):
-                q1 = min(q0 + CHUNK_QUADS, len(quads))
-                write_visible(framebuffer, quads, q0, q1, rgba[4 * q0 : 4 * q1], state)
+        if complete:
             stats.path = "visibility"
-            _count(stats, quads, shaded[2])
+            _count(stats, quads, None)
             return stats
         # The shader discards: visibility depends on it, so draw in primitive order.
         framebuffer.depth[...] = saved_depth
 
     quads = rasterize(setup)
-    rgba, z, kill = _shade(ctx, quads, keep_z=True)
+    F = 4 * len(quads)
+    rgba = np.empty((F, 4), np.float32)
+    kill = np.empty(F, np.bool_)
+    z = np.empty(F, np.float32)
+
+    def keep(q0, q1, out, discarded, coord):
+        rgba[4 * q0 : 4 * q1] = out
+        kill[4 * q0 : 4 * q1] = discarded
+        z[4 * q0 : 4 * q1] = coord[:, 2]
+
+    _shade(ctx, quads, _covered(quads), keep)
     apply_fragment_ops(framebuffer, quads, 0, len(quads), rgba, kill, z, state)
     stats.path = "ordered"
     _count(stats, quads, kill)
     return stats
+
+
+def _shade_visible(ctx, quads, framebuffer, state):
+    """Shade the visible quads and write their covered pixels, chunk by chunk as each is
+    shaded. Returns False, with the colours as they were, if the shader discarded a covered
+    fragment (visibility then depends on the shader); a shader error puts them back too.
+    """
+    written = []  # (q0, q1, the colours each chunk replaced)
+    discards = []
+    covered = _covered(quads)
+
+    def write(q0, q1, out, discarded, coord):
+        if discarded.any() and (discarded & covered[4 * q0 : 4 * q1]).any():
+            discards.append(q0)
+            return
+        old = np.empty(out.shape, np.float32)
+        write_visible(framebuffer, quads, q0, q1, out, state, old)
+        written.append((q0, q1, old))
+
+    def undo():
+        for q0, q1, old in written:
+            write_visible(framebuffer, quads, q0, q1, old, state, clamp=False)
+
+    try:
+        _shade(ctx, quads, covered, write, stop=discards)
+    except BaseException:
+        undo()
+        raise
+    if discards:
+        undo()
+    return not discards
 
 
 # The number of bits set in a quad's 4-bit coverage mask.
@@ -169,7 +206,7 @@ def _covered(quads):
 def _count(stats, quads, kill):
     stats.quads = len(quads)
     stats.fragments = int(_COVERED[quads.mask].sum())
-    if kill.any():
+    if kill is not None and kill.any():
         stats.discarded = int((kill & _covered(quads)).sum())
 
 
@@ -262,38 +299,44 @@ def _shader_threads(chunks, program):
     return n if layer in ("omp", "tbb") else 1
 
 
-def _shade(ctx, quads, keep_z):
-    """Interpolate and run the fragment shader over all quads, CHUNK_QUADS at a time.
+def _shade(ctx, quads, covered, emit, stop=()):
+    """Interpolate and run the fragment shader over all quads, CHUNK_QUADS at a time, and
+    hand each chunk's results to ``emit(q0, q1, rgba, discarded, frag_coord)``: rgba
+    (4 (q1 - q0), 4) float32, the discard mask and gl_FragCoord of quads [q0, q1).
 
     Chunks are shaded on several threads at once (see :func:`set_num_threads`), as GL runs
     fragment shader invocations in parallel and in no set order: a shader must not depend on
-    the order of its calls. NumPy and parvo's kernels release the GIL while they work.
-
-    Returns rgba (F, 4) float32, window z (F,) float32 (or None) and the discard mask (F,).
+    the order of its calls, and ``emit`` is called from the thread that shaded the chunk.
+    NumPy and parvo's kernels release the GIL while they work. Chunks not yet started when
+    ``stop`` is no longer empty are skipped. ``covered``: :func:`_covered` of the quads.
     """
     program, u, layout, clipped, setup = ctx
-    F = 4 * len(quads)
-    rgba = np.empty((F, 4), np.float32)
-    kill = np.zeros(F, np.bool_)
-    z = np.empty(F, np.float32) if keep_z else None
-    helper_all = ~_covered(quads)
+    helper_all = ~covered
+    failed = []
 
     def chunk(q0):
+        if stop or failed:
+            return
+        try:
+            shade(q0)
+        except BaseException:
+            failed.append(q0)
+            raise
+
+    def shade(q0):
         q1 = min(q0 + CHUNK_QUADS, len(quads))
-        values, coord = interpolate(setup, quads, q0, q1, clipped.varyings, layout.modes)
+        values, coord = interpolate(setup, quads, q0, q1, clipped.varyings, layout,
+                                    serial=threads > 1)
         tri = quads.tri[q0:q1]
         frags = (fragment_inputs if program.jit else Fragments)(
-            layout.unpack(values),
+            values,
             frag_coord=coord,
             front_facing=np.repeat(setup.front[tri], 4),
             helper=helper_all[4 * q0 : 4 * q1],
             primitive_id=np.repeat(clipped.source[setup.src[tri]], 4),
         )
         out, discarded = run_fragment_shader(program, frags, u)
-        rgba[4 * q0 : 4 * q1] = out
-        kill[4 * q0 : 4 * q1] = discarded
-        if keep_z:
-            z[4 * q0 : 4 * q1] = coord[:, 2]
+        emit(q0, q1, out, discarded, coord)
 
     starts = range(0, len(quads), CHUNK_QUADS)
     threads = _shader_threads(len(starts), program)
@@ -301,6 +344,11 @@ def _shade(ctx, quads, keep_z):
         for q0 in starts:
             chunk(q0)
     else:
-        # list() waits for every chunk and re-raises the first shader error.
-        list(thread_pool(threads).map(chunk, starts))
-    return rgba, z, kill
+        # Every chunk has ended (the rest skipped after an error) before the first error is
+        # raised, so that nothing writes after it.
+        from concurrent.futures import wait
+
+        futures = [thread_pool(threads).submit(chunk, q0) for q0 in starts]
+        wait(futures)
+        for f in futures:
+            f.result()

@@ -34,10 +34,22 @@ class VaryingLayout:
     def width(self):
         return len(self.modes)
 
-    def unpack(self, packed):
-        """Split a packed ``(F, K)`` array into a dict of ``(F,)`` / ``(F, k)`` views."""
+    def planes(self, F):
+        """Where column c of ``F`` fragments' varyings goes in one flat buffer of F K floats
+        in which each varying is a C-contiguous ``(F, width)`` block (see :meth:`split`):
+        fragment f's value at ``base[c] + f * step[c]``. Two (K,) int64 arrays."""
+        base = np.empty(self.width, np.int64)
+        step = np.empty(self.width, np.int64)
+        for _, s, w, _ in self.fields:
+            base[s : s + w] = F * s + np.arange(w)
+            step[s : s + w] = w
+        return base, step
+
+    def split(self, flat, F):
+        """The varyings of a flat buffer laid out by :meth:`planes`: a dict of C-contiguous
+        ``(F,)`` / ``(F, k)`` arrays (views of ``flat``)."""
         return {
-            name: packed[:, s] if scalar else packed[:, s : s + w]
+            name: flat[F * s : F * (s + 1)] if scalar else flat[F * s : F * (s + w)].reshape(F, w)
             for name, s, w, scalar in self.fields
         }
 

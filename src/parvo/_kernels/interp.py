@@ -12,41 +12,61 @@ from .raster import barycentrics, window_depth
 
 
 @njit(cache=True, parallel=True, nogil=True)
-def interpolate_quads(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, out_var,
-                      out_coord):
-    """Fill ``out_var`` (F, K) and ``out_coord`` (F, 4) for quads [q0, q1), F = 4 (q1 - q0).
+def interpolate_quads(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, base, step,
+                      out_var, out_coord):
+    """Fill ``out_var`` (F K,) and ``out_coord`` (F, 4) for quads [q0, q1), F = 4 (q1 - q0).
 
     Fragment 4 i + k is pixel (qx + (k & 1), qy + (k >> 1)) of quad q0 + i. Column c of the
-    varyings is interpolated by ``modes[c]``: 0 smooth, 1 flat (vertex ``prov[t]``),
-    2 noperspective. ``out_coord`` is gl_FragCoord: (x + 1/2, y + 1/2, z_window, 1/w).
+    varyings ``var`` (N, K) is interpolated by ``modes[c]``: 0 smooth, 1 flat (vertex
+    ``prov[t]``), 2 noperspective; fragment f's value goes to ``out_var[base[c] + f step[c]]``
+    (``VaryingLayout.planes``). ``out_coord`` is gl_FragCoord: (x + 1/2, y + 1/2, z_window,
+    1/w).
     """
-    K = var.shape[1]
     for i in prange(q1 - q0):
-        q = q0 + i
-        t = qtri[q]
-        v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
-        for k in range(4):
-            f = 4 * i + k
-            x = qx[q] + (k & 1)
-            y = qy[q] + (k >> 1)
-            l0, l1, l2 = barycentrics(bary, t, x, y)
-            p0 = l0 * IW[t, 0]
-            p1 = l1 * IW[t, 1]
-            p2 = l2 * IW[t, 2]
-            s = p0 + p1 + p2
-            p0 /= s
-            p1 /= s
-            p2 /= s
-            out_coord[f, 0] = x + 0.5
-            out_coord[f, 1] = y + 0.5
-            # The same expression as raster.resolve_visibility, so both paths agree bit for bit.
-            out_coord[f, 2] = window_depth(Z, t, l1, l2)
-            out_coord[f, 3] = s
-            for c in range(K):
-                m = modes[c]
-                if m == 0:
-                    out_var[f, c] = p0 * var[v0, c] + p1 * var[v1, c] + p2 * var[v2, c]
-                elif m == 2:
-                    out_var[f, c] = l0 * var[v0, c] + l1 * var[v1, c] + l2 * var[v2, c]
-                else:
-                    out_var[f, c] = var[vp, c]
+        _interpolate_quad(i, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base, step,
+                          out_var, out_coord)
+
+
+@njit(cache=True, nogil=True)
+def interpolate_quads_serial(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, base,
+                             step, out_var, out_coord):
+    """:func:`interpolate_quads` on the calling thread: for a chunk that has a thread of its
+    own. The same result."""
+    for i in range(q1 - q0):
+        _interpolate_quad(i, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base, step,
+                          out_var, out_coord)
+
+
+@njit(cache=True, inline="always")
+def _interpolate_quad(i, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base, step,
+                      out_var, out_coord):
+    K = var.shape[1]
+    q = q0 + i
+    t = qtri[q]
+    v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
+    for k in range(4):
+        f = 4 * i + k
+        x = qx[q] + (k & 1)
+        y = qy[q] + (k >> 1)
+        l0, l1, l2 = barycentrics(bary, t, x, y)
+        p0 = l0 * IW[t, 0]
+        p1 = l1 * IW[t, 1]
+        p2 = l2 * IW[t, 2]
+        s = p0 + p1 + p2
+        p0 /= s
+        p1 /= s
+        p2 /= s
+        out_coord[f, 0] = x + 0.5
+        out_coord[f, 1] = y + 0.5
+        # The same expression as raster.resolve_visibility, so both paths agree bit for bit.
+        out_coord[f, 2] = window_depth(Z, t, l1, l2)
+        out_coord[f, 3] = s
+        for c in range(K):
+            m = modes[c]
+            o = base[c] + f * step[c]
+            if m == 0:
+                out_var[o] = p0 * var[v0, c] + p1 * var[v1, c] + p2 * var[v2, c]
+            elif m == 2:
+                out_var[o] = l0 * var[v0, c] + l1 * var[v1, c] + l2 * var[v2, c]
+            else:
+                out_var[o] = var[vp, c]

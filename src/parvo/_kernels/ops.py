@@ -66,12 +66,18 @@ def _equation(code, s, d, fs, fd):
     return max(s, d)
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def write_visible(color, qx, qy, qmask, q0, q1, rgba, cmask):
-    """Opaque path: write each covered fragment's colour (pixels have one writer each)."""
+@njit(cache=True, nogil=True)
+def write_visible(color, qx, qy, qmask, q0, q1, rgba, old, cmask, clamp):
+    """Opaque path: write each covered fragment's colour, clamped to [0, 1] if ``clamp``
+    (pixels have one writer each, so chunks of quads may be written from several threads).
+
+    Fragment 4 i + k of ``rgba`` is pixel k of quad q0 + i. If ``old`` has rows (the shape of
+    ``rgba``), the colours replaced go there, so that writing ``old`` back unclamped undoes it.
+    """
     H, W = color.shape[0], color.shape[1]
     every = cmask[0] and cmask[1] and cmask[2] and cmask[3]
-    for i in prange(q1 - q0):
+    keep = old.shape[0] > 0
+    for i in range(q1 - q0):
         q = q0 + i
         bits = qmask[q]
         for k in range(4):
@@ -79,15 +85,11 @@ def write_visible(color, qx, qy, qmask, q0, q1, rgba, cmask):
                 x, y = qx[q] + (k & 1), qy[q] + (k >> 1)
                 if x < W and y < H:
                     f = 4 * i + k
-                    if every:
-                        color[y, x, 0] = _clamp01(rgba[f, 0])
-                        color[y, x, 1] = _clamp01(rgba[f, 1])
-                        color[y, x, 2] = _clamp01(rgba[f, 2])
-                        color[y, x, 3] = _clamp01(rgba[f, 3])
-                    else:
-                        for c in range(4):
-                            if cmask[c]:
-                                color[y, x, c] = _clamp01(rgba[f, c])
+                    for c in range(4):
+                        if every or cmask[c]:
+                            if keep:
+                                old[f, c] = color[y, x, c]
+                            color[y, x, c] = _clamp01(rgba[f, c]) if clamp else rgba[f, c]
 
 
 @njit(cache=True)
