@@ -102,9 +102,9 @@ def test_compiled_derivatives_are_the_numpy_ones(shape):
 
 @numba.njit
 def _lookups(s, uv, bias, lod, gx, gy):
-    return (parvo.texture(s, uv), parvo.texture(s, uv, bias), parvo.textureLod(s, uv, lod),
-            parvo.textureLod(s, uv, 1.5), parvo.textureGrad(s, uv, gx, gy),
-            parvo.textureSize(s, 2))
+    return (parvo.texture(s, uv), parvo.texture(s, uv, bias), parvo.texture(s, uv, 0.75),
+            parvo.textureLod(s, uv, lod), parvo.textureLod(s, uv, 1.5),
+            parvo.textureGrad(s, uv, gx, gy), parvo.textureSize(s, 2))
 
 
 def test_compiled_texture_functions_are_the_numpy_ones():
@@ -115,12 +115,12 @@ def test_compiled_texture_functions_are_the_numpy_ones():
     gx, gy = RNG.normal(scale=0.1, size=(2, n, 2))
     s = uniform_inputs({"tex": TEX}).tex
     got = _lookups(s, uv, bias, lod, gx, gy)
-    want = (parvo.texture(TEX, uv), parvo.texture(TEX, uv, bias), parvo.textureLod(TEX, uv, lod),
-            parvo.textureLod(TEX, uv, 1.5), parvo.textureGrad(TEX, uv, gx, gy),
-            parvo.textureSize(TEX, 2))
-    for g, w in zip(got[:5], want[:5], strict=True):
+    want = (parvo.texture(TEX, uv), parvo.texture(TEX, uv, bias), parvo.texture(TEX, uv, 0.75),
+            parvo.textureLod(TEX, uv, lod), parvo.textureLod(TEX, uv, 1.5),
+            parvo.textureGrad(TEX, uv, gx, gy), parvo.textureSize(TEX, 2))
+    for g, w in zip(got[:6], want[:6], strict=True):
         assert np.array_equal(g, w)
-    assert got[5] == want[5] == (8, 8)
+    assert got[6] == want[6] == (8, 8)
     with pytest.raises(ValueError, match="2x2 quads"):
         _lookups(s, uv[:6], bias[:6], lod[:6], gx[:6], gy[:6])
 

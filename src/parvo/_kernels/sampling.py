@@ -300,6 +300,39 @@ def sample_2d_serial(data, offs, ws_, hs_, levels, codes, params, border, st, mo
                      lods, bias, max_aniso, qst, use, acc, out)
 
 
+@njit(cache=True, nogil=True)
+def sample_quads_serial(data, offs, ws_, hs_, levels, codes, params, border, uv, bias, out):
+    """``texture()`` in a compiled shader's chunk, on the calling thread: :func:`sample_2d` in
+    mode 0 (the level of detail from each 2x2 quad) with one shader ``bias`` for all, reading
+    the float32 coordinates ``uv`` (F, 2), F a multiple of 4, as float64. The same result."""
+    max_aniso = params[3] if codes[0] >= 2 else 1.0
+    base, q = levels[0], levels[1]
+    wb, hb = ws_[base], hs_[base]
+    st = np.empty((4, 2))
+    use = np.empty(4, np.bool_)
+    acc = np.empty((4, 4))
+    for g in range(uv.shape[0] // 4):
+        f0 = 4 * g
+        for m in range(4):
+            st[m, 0], st[m, 1] = np.float64(uv[f0 + m, 0]), np.float64(uv[f0 + m, 1])
+            use[m] = True
+        lam, n, ms, mt = footprint_lod(st[1, 0] - st[0, 0], st[1, 1] - st[0, 1],
+                                       st[2, 0] - st[0, 0], st[2, 1] - st[0, 1], wb, hb,
+                                       max_aniso)
+        if n <= 1:
+            # One isotropic footprint for the quad: its four samples together.
+            sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam,
+                        bias, acc)
+            for m in range(4):
+                for c in range(4):
+                    out[f0 + m, c] = acc[m, c]
+        else:
+            for m in range(4):
+                out[f0 + m, 0], out[f0 + m, 1], out[f0 + m, 2], out[f0 + m, 3] = \
+                    sample_fragment(data, offs, ws_, hs_, base, q, codes, params, border,
+                                    st[m, 0], st[m, 1], lam, n, ms, mt, bias)
+
+
 @njit(cache=True, _nrt=False)
 def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,
                  bias, max_aniso, qst, use, acc, out):

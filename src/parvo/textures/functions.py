@@ -170,14 +170,33 @@ def _jit_per_fragment(value, n):
 
 @overload(texture)
 def _texture_jit(sampler, uv, bias=0.0):
-    if _is_sampler(sampler):
-        def impl(sampler, uv, bias=0.0):
-            if uv.shape[0] % 4:
-                raise ValueError("texture: coordinates must come in 2x2 quads (a multiple of "
-                                 "4 rows, as in a fragment shader)")
+    if not _is_sampler(sampler):
+        return None
+    if isinstance(bias, types.Array):
+        def per_fragment_bias(sampler, uv, bias=0.0):
+            _check_quads(uv)
             return _jit_sample(sampler, uv, 0, np.zeros((0, 4)), np.zeros(0),
                                _jit_per_fragment(bias, uv.shape[0]))
-        return impl
+        return per_fragment_bias
+
+    def one_bias(sampler, uv, bias=0.0):
+        # One bias for every fragment: quad by quad, reading uv as it is.
+        _check_quads(uv)
+        if uv.shape[1] != 2:
+            raise ValueError("texture functions: coordinates must be an (F, 2) array")
+        out = np.empty((uv.shape[0], 4), np.float32)
+        s = sampler
+        _k.sample_quads_serial(s.data, s.offs, s.ws, s.hs, s.levels, s.codes, s.params,
+                               s.border, uv, np.float64(bias), out)
+        return out
+    return one_bias
+
+
+@njit(nogil=True, cache=True)
+def _check_quads(uv):
+    if uv.shape[0] % 4:
+        raise ValueError("texture: coordinates must come in 2x2 quads (a multiple of 4 rows, "
+                         "as in a fragment shader)")
 
 
 @overload(textureLod)
