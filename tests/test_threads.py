@@ -122,3 +122,20 @@ def test_openmp_threads_sleep_unless_the_environment_says_otherwise():
     env["OMP_WAIT_POLICY"] = "ACTIVE"
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert out.stdout.strip() == "ACTIVE"
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_texture_on_one_thread_is_the_parallel_kernel(threads, dtype):
+    # In a shader's chunk (or with one thread) texture() samples quad by quad on the calling
+    # thread; elsewhere sample_2d shares the quads out. Anisotropic quads of all sizes.
+    rng = np.random.default_rng(3)
+    tex = parvo.Texture(rng.integers(0, 256, (64, 64, 4), np.uint8), mipmaps=True,
+                        min_filter="linear_mipmap_linear", max_anisotropy=8)
+    uv = rng.uniform(-2, 3, (4096, 2)).astype(dtype)
+    uv[1::4] = uv[::4] + rng.normal(scale=0.03, size=(1024, 2))
+    uv[2::4] = uv[::4] + rng.normal(scale=0.01, size=(1024, 2))
+    parvo.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    shared = parvo.texture(tex, uv, 0.25)
+    parvo.set_num_threads(1)
+    alone = parvo.texture(tex, uv, 0.25)
+    assert np.array_equal(shared, alone)

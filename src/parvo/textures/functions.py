@@ -27,14 +27,18 @@ __all__ = ["texture", "textureLod", "textureGrad", "texelFetch", "textureSize",
            "textureQueryLod"]
 
 
-def _check(sampler, uv, name):
+def _coords(sampler, uv, name):
     if not isinstance(sampler, Texture):
         raise ShapeError(f"{name}: sampler must be a parvo.Texture, got {type(sampler).__name__}")
     st = np.asarray(uv)
     if st.ndim != 2 or st.shape[1] != 2 or st.dtype.kind not in "fiu":
         raise ShapeError(f"{name}: coordinates must be a numeric (F, 2) array, got dtype "
                          f"{st.dtype} and shape {st.shape}")
-    return np.ascontiguousarray(st, dtype=np.float64)
+    return st
+
+
+def _check(sampler, uv, name):
+    return np.ascontiguousarray(_coords(sampler, uv, name), dtype=np.float64)
 
 
 def _per_fragment(value, n, name, what):
@@ -64,13 +68,29 @@ def texture(sampler, uv, bias=0.0):
     ``uv`` must be a per-fragment array in quad order (what a fragment shader gets); ``bias``
     (a number or (F,)) is added to lambda as GLSL's optional bias argument.
     """
-    st = _check(sampler, uv, "texture")
-    if len(st) % 4:
+    a = _coords(sampler, uv, "texture")
+    if len(a) % 4:
         raise ShapeError(
             f"texture: coordinates must come in 2x2 quads (a multiple of 4 rows, as in a "
-            f"fragment shader), got {len(st)}; use textureLod or textureGrad elsewhere"
+            f"fragment shader), got {len(a)}; use textureLod or textureGrad elsewhere"
         )
+    if np.ndim(bias) == 0 and _own_thread() and a.dtype in (np.float32, np.float64):
+        # In a shader's chunk, which has a thread of its own: one bias for all, quad by quad
+        # from the coordinates as they are, on this thread. The same result.
+        out = np.empty((len(a), 4), np.float32)
+        _k.sample_quads_serial(*sampler.sampler_arrays(), np.ascontiguousarray(a),
+                               float(bias), out)
+        return out
+    st = np.ascontiguousarray(a, dtype=np.float64)
     return _run(sampler, st, 0, _NO_GRADS, _NONE, _per_fragment(bias, len(st), "texture", "bias"))
+
+
+def _own_thread():
+    """Whether this thread should do its work alone: a pool thread of a draw (see
+    :func:`parvo.pipeline.pool_threads`), or parvo set to one thread."""
+    from ..pipeline import pool_threads
+
+    return pool_threads() == 1
 
 
 def textureLod(sampler, uv, lod):
