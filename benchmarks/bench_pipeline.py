@@ -7,9 +7,10 @@ read back to host memory; ratio = parvo / llvmpipe):
 
 1. standard: UV sphere 256 x 128 quads (65k triangles) above a ground quad, a 1024^2 RGBA
    texture sampled linear_mipmap_linear (repeated 8x on the ground), per-fragment Blinn-Phong,
-   one point light, depth test, 1024 x 1024; once as a user NumPy shader, once as the same
-   shader compiled by Numba (parvo.jit), once with the built-in Phong program
-   (parvo.shading.programs.phong, Blinn-Phong highlight).
+   one point light, depth test, 1024 x 1024; once as a user NumPy shader, once as a NumPy
+   shader that calls parvo.shading's compiled functions (normalize, lambert, blinn_phong),
+   once as the first shader compiled by Numba (parvo.jit), once with the built-in Phong
+   program (parvo.shading.programs.phong, Blinn-Phong highlight).
 2. dense: the same with a 1024 x 512-quad sphere (1M triangles).
 3. fill: a 64 x 32-quad sphere at 2048 x 2048.
 4. scaling: frame time against triangle count and against pixel count (both paths).
@@ -32,8 +33,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scenes import (Llvmpipe, builtin_uniforms, jit_program, render_parvo, standard_scene,
-                    user_program)
+from scenes import (Llvmpipe, builtin_uniforms, jit_program, library_program, render_parvo,
+                    standard_scene, user_program)
 
 import parvo
 
@@ -57,6 +58,9 @@ def compare(name, objects, size, frames, rows, builtin=True):
     prog = user_program(textured)
     t_user = timed(lambda: render_parvo(objects, size, prog), frames)
     rows.append((name, "user NumPy shader", t_user, t_gl))
+    prog = library_program(textured)
+    t_lib = timed(lambda: render_parvo(objects, size, prog), frames)
+    rows.append((name, "user NumPy shader, parvo.shading functions", t_lib, t_gl))
     prog = jit_program(textured)
     t_jit = timed(lambda: render_parvo(objects, size, prog), frames)
     rows.append((name, "user Numba shader", t_jit, t_gl))

@@ -95,6 +95,34 @@ def textured_fragment(f, u):
     return _blinn_phong(parvo.texture(u.tex, f.uv)[:, :3], f, u)
 
 
+# The same shading written with parvo's compiled shader-side functions (parvo.shading:
+# normalize, lambert, blinn_phong; parvo.texture), as a user would call them from NumPy.
+# Their arithmetic is parvo's own (pow in float64, a zero vector kept zero), so float colours
+# may differ from the shaders above in the last bits; the standard scene's 8-bit image is the
+# same.
+
+def _library_blinn_phong(base, f, u):
+    from parvo.shading import blinn_phong, lambert, normalize
+
+    n = normalize(f.eye_normal)
+    n[~f.front_facing] *= -1.0
+    l = normalize(u.light_eye - f.eye_pos)
+    d = lambert(n, l)
+    s = blinn_phong(n, l, normalize(-f.eye_pos), u.shininess) * (d > 0)
+    out = np.empty((len(d), 4), np.float32)
+    out[:, :3] = base * (u.ambient + d)[:, None] + (u.specular * s)[:, None]
+    out[:, 3] = 1.0
+    return out
+
+
+def library_fragment(f, u):
+    return _library_blinn_phong(u.color[None, :], f, u)
+
+
+def textured_library_fragment(f, u):
+    return _library_blinn_phong(parvo.texture(u.tex, f.uv)[:, :3], f, u)
+
+
 # The same shaders compiled by Numba (parvo.jit): a loop over the fragments, in float32.
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -166,6 +194,10 @@ def standard_scene(size, segments=256, rings=128, textured=False):
 
 def user_program(textured):
     return parvo.Program(lit_vertex, textured_fragment if textured else blinn_phong_fragment)
+
+
+def library_program(textured):
+    return parvo.Program(lit_vertex, textured_library_fragment if textured else library_fragment)
 
 
 def jit_program(textured):
