@@ -9,7 +9,7 @@ read back to host memory; ratio = parvo / llvmpipe):
    texture sampled linear_mipmap_linear (repeated 8x on the ground), per-fragment Blinn-Phong,
    one point light, depth test, 1024 x 1024; once as a user NumPy shader, once as a NumPy
    shader that calls parvo.shading's compiled functions (normalize, lambert, blinn_phong),
-   once as the first shader compiled by Numba (parvo.jit), once with the built-in Phong
+   once as each of the two compiled by Numba (parvo.jit), once with the built-in Phong
    program (parvo.shading.programs.phong, Blinn-Phong highlight).
 2. dense: the same with a 1024 x 512-quad sphere (1M triangles).
 3. fill: a 64 x 32-quad sphere at 2048 x 2048.
@@ -33,8 +33,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scenes import (Llvmpipe, builtin_uniforms, jit_program, library_program, render_parvo,
-                    standard_scene, user_program)
+from scenes import (Llvmpipe, builtin_uniforms, jit_program, library_jit_program,
+                    library_program, render_parvo, standard_scene, user_program)
 
 import parvo
 
@@ -64,6 +64,9 @@ def compare(name, objects, size, frames, rows, builtin=True):
     prog = jit_program(textured)
     t_jit = timed(lambda: render_parvo(objects, size, prog), frames)
     rows.append((name, "user Numba shader", t_jit, t_gl))
+    prog = library_jit_program(textured)
+    t_lib_jit = timed(lambda: render_parvo(objects, size, prog), frames)
+    rows.append((name, "user Numba shader, parvo.shading functions", t_lib_jit, t_gl))
     if builtin:
         from parvo.shading import programs
 

@@ -16,6 +16,7 @@ os.environ.setdefault("EGL_PLATFORM", "surfaceless")
 import parvo  # noqa: E402
 from parvo import transforms as T  # noqa: E402
 from parvo.scene import plane, uv_sphere  # noqa: E402
+from parvo.shading import blinn_phong, lambert, normalize  # noqa: E402
 
 GLSL_VERTEX = """
 #version 330
@@ -102,8 +103,6 @@ def textured_fragment(f, u):
 # same.
 
 def _library_blinn_phong(base, f, u):
-    from parvo.shading import blinn_phong, lambert, normalize
-
     n = normalize(f.eye_normal)
     n[~f.front_facing] *= -1.0
     l = normalize(u.light_eye - f.eye_pos)
@@ -165,6 +164,40 @@ def textured_jit(f, u):
     return _blinn_phong_jit(parvo.texture(u.tex, f.uv), f, u)
 
 
+# The library-function shader compiled by Numba: parvo.shading's functions work inside a
+# compiled shader too, with the same results (the same image as textured_library_fragment).
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _library_blinn_phong_jit(base, f, u):
+    n = normalize(f.eye_normal)
+    for i in range(len(n)):
+        if not f.front_facing[i]:
+            n[i] = -n[i]
+    l = normalize(u.light_eye - f.eye_pos)
+    d = lambert(n, l)
+    s = blinn_phong(n, l, normalize(-f.eye_pos), u.shininess)
+    ambient, specular = np.float32(u.ambient), np.float32(u.specular)
+    out = np.empty((len(d), 4), np.float32)
+    for i in range(len(d)):
+        si = specular * (s[i] * np.float32(d[i] > 0))
+        for c in range(3):
+            out[i, c] = base[i, c] * (ambient + d[i]) + si
+        out[i, 3] = 1.0
+    return out
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def library_jit(f, u):
+    base = np.empty((len(f.helper), 3), np.float32)
+    base[:] = u.color
+    return _library_blinn_phong_jit(base, f, u)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def textured_library_jit(f, u):
+    return _library_blinn_phong_jit(parvo.texture(u.tex, f.uv), f, u)
+
+
 def standard_scene(size, segments=256, rings=128, textured=False):
     """[(mesh, uniforms)] for parvo, sharing everything llvmpipe needs too."""
     view = T.look_at((0.0, 1.6, 4.5), (0.0, 0.7, 0.0), (0.0, 1.0, 0.0))
@@ -202,6 +235,10 @@ def library_program(textured):
 
 def jit_program(textured):
     return parvo.Program(lit_vertex, textured_jit if textured else blinn_phong_jit)
+
+
+def library_jit_program(textured):
+    return parvo.Program(lit_vertex, textured_library_jit if textured else library_jit)
 
 
 _FRAMEBUFFERS = {}

@@ -9,6 +9,7 @@ import pytest
 import parvo
 import parvo.jit
 from parvo.jit import fragment_inputs, uniform_inputs
+from parvo.shading import blinn_phong, dot, lambert, normalize, phong, reflect
 
 RNG = np.random.default_rng(7)
 TEX = parvo.Texture(RNG.integers(0, 256, (32, 32, 4), dtype=np.uint8), mipmaps=True,
@@ -125,6 +126,46 @@ def test_compiled_texture_functions_are_the_numpy_ones():
         _lookups(s, uv[:6], bias[:6], lod[:6], gx[:6], gy[:6])
 
 
+@numba.njit
+def _models(n, l, v, shininess):
+    return (normalize(n), dot(n, l), reflect(n, normalize(l)),
+            lambert(normalize(n), normalize(l)),
+            blinn_phong(normalize(n), normalize(l), normalize(v), shininess),
+            phong(normalize(n), normalize(l), normalize(v), shininess))
+
+
+def _numpy_models(n, l, v, shininess):
+    return (normalize(n), dot(n, l), reflect(n, normalize(l)),
+            lambert(normalize(n), normalize(l)),
+            blinn_phong(normalize(n), normalize(l), normalize(v), shininess),
+            phong(normalize(n), normalize(l), normalize(v), shininess))
+
+
+N3 = RNG.normal(size=(3, 500, 3)).astype(np.float32)
+N3[0, 0] = 0.0  # a zero normal stays zero
+
+
+@pytest.mark.parametrize("n, l, v, shininess", [
+    (N3[0], N3[1], N3[2], 16.0),                           # rows of every argument
+    (N3[0], N3[1, 0], N3[2], 37.5),                        # one light direction for all
+    (N3[0, 3], N3[1], N3[2, 7], 8.0),                      # one normal, one view vector
+    (N3[0, 4], N3[1, 4], N3[2, 4], 5.0),                   # vectors only: numbers back
+    (N3[0].astype(np.float64), N3[1][::-1], N3[2], RNG.uniform(1, 90, 500)),  # any layout
+    (N3[0], N3[1], N3[2], np.array([48.0])),
+], ids=["rows", "one light", "one normal", "vectors", "float64 and reversed", "(1,) shininess"])
+def test_compiled_lighting_models_are_the_numpy_ones(n, l, v, shininess):
+    got, want = _models(n, l, v, shininess), _numpy_models(n, l, v, shininess)
+    for g, w in zip(got, want, strict=True):
+        g = np.asarray(g, np.float32)
+        assert g.shape == np.shape(w) and np.array_equal(g.view(np.uint32),
+                                                         np.asarray(w).view(np.uint32))
+
+
+def test_compiled_lighting_models_refuse_rows_that_do_not_broadcast():
+    with pytest.raises(ValueError, match="do not broadcast"):
+        _models(N3[0], N3[1, :7], N3[2], 16.0)
+
+
 def test_inputs_are_named_tuples_of_arrays():
     f = fragment_inputs({"uv": np.zeros((8, 2), np.float32)}, np.zeros((8, 4), np.float32),
                         np.ones(8, bool), np.zeros(8, bool), np.arange(8))
@@ -170,6 +211,13 @@ def _does_not_type(f, u):
     return f.no_such_varying
 
 
+@numba.njit
+def _unsupported(f, u):
+    import math  # Numba compiles no import statement
+
+    return np.full((len(f.helper), 4), math.pi, np.float32)
+
+
 def test_compiled_shader_errors_say_what_is_wrong():
     fb = parvo.Framebuffer(16, 16).clear()
     before = fb.to_array()
@@ -178,6 +226,8 @@ def test_compiled_shader_errors_say_what_is_wrong():
         parvo.draw(fb, parvo.Program(vertex, _wrong_shape), attrs, depth_test="less")
     with pytest.raises(parvo.ShaderError, match="'_does_not_type' does not compile"):
         parvo.draw(fb, parvo.Program(vertex, _does_not_type), attrs, depth_test="less")
+    with pytest.raises(parvo.ShaderError, match="'_unsupported' does not compile"):
+        parvo.draw(fb, parvo.Program(vertex, _unsupported), attrs, depth_test="less")
     assert np.array_equal(fb.to_array(), before)
     assert np.all(fb.depth == 1.0)
     with pytest.raises(parvo.ShaderError, match="only the fragment shader may be compiled"):

@@ -128,11 +128,12 @@ def run_compiled_fragment_shader(program, fragments, uniforms):
     A shader Numba cannot compile for these inputs is a :class:`parvo.ShaderError` that says
     why, as Numba does.
     """
-    from numba.core.errors import TypingError
+    from numba.core.errors import NumbaError, UnsupportedBytecodeError
 
     try:
         out = program.fragment(fragments, uniforms)
-    except TypingError as err:
+    except (NumbaError, UnsupportedBytecodeError) as err:  # the shader's code: typing,
+        # Python that Numba does not compile, lowering
         name = getattr(program.fragment, "__name__", "fragment")
         raise ShaderError(f"the compiled fragment shader {name!r} does not compile for its "
                           f"inputs (f: {', '.join(fragments._fields)}; u: "

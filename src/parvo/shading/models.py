@@ -16,11 +16,18 @@ surface (n . l > 0), as GL's fixed-function lighting does (OpenGL 2.1, §2.14.1)
 appears on the dark side of a thin surface. ``n``, ``l`` and ``v`` must be unit vectors; use
 :func:`normalize`, which maps a zero vector to zero instead of NaN (a zero normal then gets the
 ambient term only).
+
+:func:`normalize`, :func:`dot`, :func:`reflect`, :func:`lambert`, :func:`phong` and
+:func:`blinn_phong` also work inside a fragment shader compiled by Numba (:mod:`parvo.jit`),
+with the same results.
 """
 
 import numpy as np
+from numba import njit
+from numba.core import types
+from numba.extending import overload
 
-from .._kernels.lighting import light_batch, pow_rows
+from .._kernels.lighting import light_batch, max0, pow32, pow_batch, pow_rows
 from .._kernels.vector import dot_rows, normalize_rows
 
 from ..errors import ShapeError, StateError
@@ -253,3 +260,186 @@ def shade(lights, position, normal, base_color=(0.8, 0.8, 0.8), specular=(0.5, 0
     diffuse, spec = lighting(lights, position, normal, shininess, specular_model, local_viewer)
     rgb = np.asarray(emission, np.float32) + np.asarray(base_color, np.float32)[..., :3] * diffuse
     return (rgb + np.asarray(specular, np.float32) * spec).astype(np.float32)
+
+
+# The same functions inside a fragment shader compiled by Numba (see :mod:`parvo.jit`), on
+# (F, k) arrays and (k,) vectors as above: the same kernels and float32 operations, so the
+# same bits. Vectors of length F and 1 broadcast against each other as in NumPy.
+
+def _array(a):
+    return isinstance(a, types.Array) and a.ndim in (1, 2) and isinstance(a.dtype, types.Float)
+
+
+def _rows2d(a):
+    """a as C-contiguous float32 rows: (F, k) stays (a copy if it is not), (k,) becomes
+    (1, k)."""
+
+
+@overload(_rows2d)
+def _rows2d_typer(a):
+    if a.dtype == types.float32 and a.layout == "C":
+        if a.ndim == 2:
+            return lambda a: a
+        return lambda a: a.reshape(1, a.shape[0])
+    return lambda a: np.ascontiguousarray(a).astype(np.float32).reshape(-1, a.shape[-1])
+
+
+@njit(cache=True, nogil=True)
+def _pair_rows(a, b):
+    na, nb = a.shape[0], b.shape[0]
+    if a.shape[1] != b.shape[1] or (na != nb and na != 1 and nb != 1):
+        raise ValueError("shading functions: the rows of the two arguments do not broadcast "
+                         "((F, k) with (F, k), (1, k) or (k,))")
+    return max(na, nb)
+
+
+@njit(cache=True, nogil=True)
+def _dot2d(a, b):
+    n = _pair_rows(a, b)
+    out = np.empty(n, np.float32)
+    if a.shape[0] == b.shape[0]:
+        dot_rows(a, b, out)
+        return out
+    for i in range(n):
+        ia, ib = min(i, a.shape[0] - 1), min(i, b.shape[0] - 1)
+        s = np.float32(0.0)
+        for j in range(a.shape[1]):
+            s += a[ia, j] * b[ib, j]
+        out[i] = s
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _normalize2d(v):
+    out = np.empty(v.shape, np.float32)
+    normalize_rows(v, out)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _add2d(a, b):
+    n = _pair_rows(a, b)
+    out = np.empty((n, a.shape[1]), np.float32)
+    for i in range(n):
+        ia, ib = min(i, a.shape[0] - 1), min(i, b.shape[0] - 1)
+        for j in range(a.shape[1]):
+            out[i, j] = a[ia, j] + b[ib, j]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _reflect2d(i, n):
+    # i - 2 (n . i) n, each step in float32 as NumPy rounds it.
+    d = _dot2d(n, i)
+    rows = _pair_rows(i, n)
+    out = np.empty((rows, i.shape[1]), np.float32)
+    two = np.float32(2.0)
+    for r in range(rows):
+        ii, jn = min(r, i.shape[0] - 1), min(r, n.shape[0] - 1)
+        t = two * d[r]
+        for j in range(i.shape[1]):
+            out[r, j] = i[ii, j] - t * n[jn, j]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _lambert1d(x):
+    out = np.empty(x.shape[0], np.float32)
+    for i in range(x.shape[0]):
+        out[i] = max0(x[i])
+    return out
+
+
+def _power_jit(x, shininess):
+    """max(x, 0)^shininess for (F,) float32 x; a number or an (F,) / (1,) array."""
+
+
+@overload(_power_jit)
+def _power_jit_typer(x, shininess):
+    if isinstance(shininess, types.Number):
+        def one(x, shininess):
+            out = np.empty(x.shape[0], np.float32)
+            pow_batch(x.shape[0], x, np.float32(shininess), out)
+            return out
+        return one
+    if isinstance(shininess, types.Array) and shininess.ndim == 1:
+        def each(x, shininess):
+            s = shininess.astype(np.float32)
+            if s.shape[0] == 1:
+                return _power_jit(x, s[0])
+            if s.shape[0] != x.shape[0]:
+                raise ValueError("shininess must be a number or an (F,) array")
+            out = np.empty(x.shape[0], np.float32)
+            for i in range(x.shape[0]):
+                out[i] = pow32(x[i], s[i])
+            return out
+        return each
+    return None
+
+
+def _shape_back(*args):
+    """How to give a result of rows back: as rows if any argument has rows, else as the one
+    vector (a row) or number (a dot product) the NumPy function gives."""
+    return any(a.ndim == 2 for a in args)
+
+
+@overload(normalize)
+def _normalize_jit(v):
+    if not _array(v):
+        return None
+    if v.ndim == 2:
+        return lambda v: _normalize2d(_rows2d(v))
+    return lambda v: _normalize2d(_rows2d(v))[0]
+
+
+@overload(dot)
+def _dot_jit(a, b):
+    if not (_array(a) and _array(b)):
+        return None
+    if _shape_back(a, b):
+        return lambda a, b: _dot2d(_rows2d(a), _rows2d(b))
+    return lambda a, b: _dot2d(_rows2d(a), _rows2d(b))[0]
+
+
+@overload(reflect)
+def _reflect_jit(i, n):
+    if not (_array(i) and _array(n)):
+        return None
+    if _shape_back(i, n):
+        return lambda i, n: _reflect2d(_rows2d(i), _rows2d(n))
+    return lambda i, n: _reflect2d(_rows2d(i), _rows2d(n))[0]
+
+
+@overload(lambert)
+def _lambert_jit(n, l):
+    if not (_array(n) and _array(l)):
+        return None
+    if _shape_back(n, l):
+        return lambda n, l: _lambert1d(_dot2d(_rows2d(n), _rows2d(l)))
+    return lambda n, l: _lambert1d(_dot2d(_rows2d(n), _rows2d(l)))[0]
+
+
+@njit(cache=True, nogil=True)
+def _blinn_phong_rows(n, l, v, shininess):
+    h = _normalize2d(_add2d(_rows2d(l), _rows2d(v)))
+    return _power_jit(_dot2d(_rows2d(n), h), shininess)
+
+
+@njit(cache=True, nogil=True)
+def _phong_rows(n, l, v, shininess):
+    r = _reflect2d(-_rows2d(l), _rows2d(n))
+    return _power_jit(_dot2d(r, _rows2d(v)), shininess)
+
+
+def _specular_jit(rows):
+    def typer(n, l, v, shininess):
+        if not (_array(n) and _array(l) and _array(v)):
+            return None
+        if _shape_back(n, l, v):
+            return lambda n, l, v, shininess: rows(n, l, v, shininess)
+        return lambda n, l, v, shininess: rows(n, l, v, shininess)[0]
+    return typer
+
+
+overload(blinn_phong)(_specular_jit(_blinn_phong_rows))
+overload(phong)(_specular_jit(_phong_rows))
