@@ -16,7 +16,7 @@ os.environ.setdefault("EGL_PLATFORM", "surfaceless")
 import parvo  # noqa: E402
 from parvo import transforms as T  # noqa: E402
 from parvo.scene import plane, uv_sphere  # noqa: E402
-from parvo.shading import blinn_phong, lambert, normalize  # noqa: E402
+from parvo.shading import AmbientLight, PointLight, lighting, pack_lights  # noqa: E402
 
 GLSL_VERTEX = """
 #version 330
@@ -96,30 +96,24 @@ def textured_fragment(f, u):
     return _blinn_phong(parvo.texture(u.tex, f.uv)[:, :3], f, u)
 
 
-# The same shading written with parvo's compiled shader-side functions (parvo.shading:
-# normalize, lambert, blinn_phong; parvo.texture), as a user would call them from NumPy.
-# Their arithmetic is parvo's own (pow in float64, a zero vector kept zero), so float colours
-# may differ from the shaders above in the last bits; the standard scene's 8-bit image is the
-# same.
+# The same shading written with parvo's compiled shader-side functions, as a user would call
+# them from NumPy: parvo.texture, and parvo.shading.lighting with the light as EyeLights
+# (u.lights: the point light and the ambient term). Its arithmetic is parvo's own (pow in
+# float64, the light's colour and attenuation), so float colours may differ from the shaders
+# above in the last bits.
 
-def _library_blinn_phong(base, f, u):
-    n = normalize(f.eye_normal)
-    n[~f.front_facing] *= -1.0
-    l = normalize(u.light_eye - f.eye_pos)
-    d = lambert(n, l)
-    s = blinn_phong(n, l, normalize(-f.eye_pos), u.shininess) * (d > 0)
-    out = np.empty((len(d), 4), np.float32)
-    out[:, :3] = base * (u.ambient + d)[:, None] + (u.specular * s)[:, None]
-    out[:, 3] = 1.0
-    return out
+def _library_shading(base, f, u):
+    n = np.where(f.front_facing[:, None], f.eye_normal, -f.eye_normal)
+    d, s = lighting(u.lights, f.eye_pos, n, u.shininess)
+    return np.c_[base * d + u.specular * s, np.ones(len(d), np.float32)]
 
 
 def library_fragment(f, u):
-    return _library_blinn_phong(u.color[None, :], f, u)
+    return _library_shading(u.color[None, :], f, u)
 
 
 def textured_library_fragment(f, u):
-    return _library_blinn_phong(parvo.texture(u.tex, f.uv)[:, :3], f, u)
+    return _library_shading(parvo.texture(u.tex, f.uv)[:, :3], f, u)
 
 
 # The same shaders compiled by Numba (parvo.jit): a loop over the fragments, in float32.
@@ -168,20 +162,17 @@ def textured_jit(f, u):
 # compiled shader too, with the same results (the same image as textured_library_fragment).
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def _library_blinn_phong_jit(base, f, u):
-    n = normalize(f.eye_normal)
+def _library_shading_jit(base, f, u):
+    n = f.eye_normal.copy()
     for i in range(len(n)):
         if not f.front_facing[i]:
             n[i] = -n[i]
-    l = normalize(u.light_eye - f.eye_pos)
-    d = lambert(n, l)
-    s = blinn_phong(n, l, normalize(-f.eye_pos), u.shininess)
-    ambient, specular = np.float32(u.ambient), np.float32(u.specular)
+    d, s = lighting(u.lights, f.eye_pos, n, u.shininess)
+    specular = np.float32(u.specular)
     out = np.empty((len(d), 4), np.float32)
     for i in range(len(d)):
-        si = specular * (s[i] * np.float32(d[i] > 0))
         for c in range(3):
-            out[i, c] = base[i, c] * (ambient + d[i]) + si
+            out[i, c] = base[i, c] * d[i, c] + specular * s[i, c]
         out[i, 3] = 1.0
     return out
 
@@ -190,12 +181,12 @@ def _library_blinn_phong_jit(base, f, u):
 def library_jit(f, u):
     base = np.empty((len(f.helper), 3), np.float32)
     base[:] = u.color
-    return _library_blinn_phong_jit(base, f, u)
+    return _library_shading_jit(base, f, u)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def textured_library_jit(f, u):
-    return _library_blinn_phong_jit(parvo.texture(u.tex, f.uv), f, u)
+    return _library_shading_jit(parvo.texture(u.tex, f.uv), f, u)
 
 
 def standard_scene(size, segments=256, rings=128, textured=False):
@@ -205,7 +196,9 @@ def standard_scene(size, segments=256, rings=128, textured=False):
     light_world = np.array([4.0, 6.0, 5.0, 1.0], np.float32)
     light_eye = (view @ light_world)[:3]
     common = dict(projection=projection, light_eye=light_eye, ambient=0.12, specular=0.6,
-                  light_world=light_world[:3], view=view)
+                  light_world=light_world[:3], view=view,
+                  lights=pack_lights([PointLight(position=light_world[:3]),
+                                      AmbientLight(intensity=0.12)], view))
     tex = None
     if textured:
         tex = parvo.Texture(texture_image(), mipmaps=True, min_filter="linear_mipmap_linear")
@@ -257,7 +250,7 @@ def render_parvo(objects, size, program):
 
 def builtin_uniforms(objects):
     """The same scene for parvo's built-in Phong program (Blinn-Phong highlight)."""
-    from parvo.shading import AmbientLight, Material, PointLight, uniforms
+    from parvo.shading import Material, uniforms
 
     out = []
     for mesh, u in objects:

@@ -9,7 +9,8 @@ import pytest
 import parvo
 import parvo.jit
 from parvo.jit import fragment_inputs, uniform_inputs
-from parvo.shading import blinn_phong, dot, lambert, normalize, phong, reflect
+from parvo.shading import (blinn_phong, dot, lambert, lighting, normalize, phong, reflect,
+                           shade)
 
 RNG = np.random.default_rng(7)
 TEX = parvo.Texture(RNG.integers(0, 256, (32, 32, 4), dtype=np.uint8), mipmaps=True,
@@ -164,6 +165,33 @@ def test_compiled_lighting_models_are_the_numpy_ones(n, l, v, shininess):
 def test_compiled_lighting_models_refuse_rows_that_do_not_broadcast():
     with pytest.raises(ValueError, match="do not broadcast"):
         _models(N3[0], N3[1, :7], N3[2], 16.0)
+
+
+@numba.njit
+def _lighting(u, p, n, shininess, base):
+    d, s = lighting(u.lights, p, n, shininess)
+    d2, s2 = lighting(u.lights, p, n, shininess, "phong", False)
+    return (d, s, d2, s2, shade(u.lights, p, n), shade(u.lights, p, n, base, base[0, :3],
+                                                      shininess, (0.1, 0.0, 0.2), "phong"))
+
+
+def test_compiled_lighting_and_shade_are_the_numpy_ones():
+    from parvo.shading import AmbientLight, DirectionalLight, PointLight, SpotLight, pack_lights
+
+    view = parvo.transforms.look_at((1.0, 2.0, 4.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    lights = pack_lights([PointLight(position=(2, 3, 1), attenuation=(1, 0.1, 0.02)),
+                          DirectionalLight(direction=(-1, -1, 0), color=(1, 0.5, 0.2)),
+                          SpotLight(position=(0, 4, 0), direction=(0, -1, 0), cutoff_degrees=30,
+                                    exponent=8), AmbientLight(intensity=0.1)], view)
+    p = RNG.normal(size=(400, 3)).astype(np.float32) - np.float32([0, 0, 5])
+    n, base = N3[0, :400], RNG.uniform(0, 1, (400, 4)).astype(np.float32)
+    shininess = RNG.uniform(1, 80, 400)
+    got = _lighting(uniform_inputs({"lights": lights}), p, n, shininess, base)
+    want = (*lighting(lights, p, n, shininess), *lighting(lights, p, n, shininess, "phong", False),
+            shade(lights, p, n), shade(lights, p, n, base, base[0, :3], shininess,
+                                       (0.1, 0.0, 0.2), "phong"))
+    for g, w in zip(got, want, strict=True):
+        assert g.shape == w.shape and np.array_equal(g.view(np.uint32), w.view(np.uint32))
 
 
 def test_inputs_are_named_tuples_of_arrays():

@@ -22,15 +22,19 @@ What it gets are named tuples, which Numba compiles:
 ``f`` (:func:`fragment_inputs`)
     every varying by name, ``(F,)`` or ``(F, k)`` float32 (C-contiguous); ``frag_coord``
     ``(F, 4)`` float32, ``front_facing`` and ``helper`` ``(F,)`` bool, ``primitive_id``
-    ``(F,)`` int64, as a NumPy shader gets them; ``discarded`` ``(F,)`` bool, all False, which the shader sets where it
-    discards (GLSL ``discard``; a NumPy shader calls ``f.discard(mask)``).
+    ``(F,)`` int64, as a NumPy shader gets them; ``discarded`` ``(F,)`` bool, all False,
+    which the shader sets where it discards (GLSL ``discard``; a NumPy shader calls
+    ``f.discard(mask)``).
 ``u`` (:func:`uniform_inputs`)
     every uniform by name: numbers and bools as they are, arrays as arrays (lists and tuples
-    of numbers become arrays), a :class:`parvo.Texture` as its :data:`~parvo.textures.Sampler`.
+    of numbers become arrays), a :class:`parvo.Texture` as its :data:`~parvo.textures.Sampler`,
+    a :class:`parvo.shading.EyeLights` as its :data:`~parvo.shading.lights.LightArrays`.
 
 Inside the shader, ``parvo.texture``, ``textureLod``, ``textureGrad``, ``textureSize``,
 ``dFdx``, ``dFdy`` (with their ``Fine`` and ``Coarse`` forms), ``fwidth`` and
-``fwidthCoarse`` work on arrays as in a NumPy shader, with the same results. Numba's default
+``fwidthCoarse``, and :mod:`parvo.shading`'s ``normalize``, ``dot``, ``reflect``,
+``lambert``, ``phong``, ``blinn_phong``, ``lighting`` and ``shade`` work on arrays as in a
+NumPy shader, with the same results. Numba's default
 error model raises ``ZeroDivisionError`` on a float division by zero (a helper fragment's
 normal may be zero); ``error_model="numpy"`` gives inf or NaN, as NumPy does. With
 ``nogil=True`` chunks are shaded on all of parvo's threads at once (see
@@ -93,11 +97,15 @@ def _check_name(name, what):
 
 def uniform_inputs(uniforms):
     """The uniforms as a compiled shader gets them: a named tuple (see the module's doc)."""
+    from .shading.lights import EyeLights  # here: parvo.shading draws through this module
+
     values = []
     for name, value in uniforms.items():
         _check_name(name, "uniform")
         if isinstance(value, Texture):
             value = value.sampler_arrays()
+        elif isinstance(value, EyeLights):
+            value = value.arrays()
         elif isinstance(value, (bool, int, float, np.bool_, np.number)):
             pass
         elif isinstance(value, (np.ndarray, list, tuple)) and \
@@ -107,7 +115,7 @@ def uniform_inputs(uniforms):
             raise ShaderError(
                 f"uniform {name!r} ({type(value).__name__}) cannot go into a compiled shader; "
                 f"accepted: numbers, bools, numeric arrays (or lists and tuples of numbers) "
-                f"and parvo.Texture")
+                f", parvo.Texture and parvo.shading.EyeLights")
         values.append(value)
     return _tuple_class("Uniforms", tuple(uniforms))(*values)
 

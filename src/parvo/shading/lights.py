@@ -31,6 +31,7 @@ Conventions
   distance to the light; the default ``(1, 0, 0)`` is no attenuation, as in GL.
 """
 
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
@@ -280,6 +281,16 @@ class EyeLights:
 
     def __len__(self):
         return len(self.kind)
+
+    def arrays(self):
+        """The same arrays as a :data:`LightArrays` named tuple: what a shader compiled by
+        Numba gets for an EyeLights uniform (see :mod:`parvo.jit`)."""
+        return LightArrays(*(np.ascontiguousarray(getattr(self, f)) for f in LightArrays._fields))
+
+
+#: :class:`EyeLights` as a compiled shader gets it: the same fields, as a named tuple.
+LightArrays = namedtuple("LightArrays", "ambient kind position to_light spot_direction color "
+                                        "attenuation cos_cutoff exponent")
 
 
 def check_lights(lights, owner=""):

@@ -17,9 +17,10 @@ appears on the dark side of a thin surface. ``n``, ``l`` and ``v`` must be unit 
 :func:`normalize`, which maps a zero vector to zero instead of NaN (a zero normal then gets the
 ambient term only).
 
-:func:`normalize`, :func:`dot`, :func:`reflect`, :func:`lambert`, :func:`phong` and
-:func:`blinn_phong` also work inside a fragment shader compiled by Numba (:mod:`parvo.jit`),
-with the same results.
+:func:`normalize`, :func:`dot`, :func:`reflect`, :func:`lambert`, :func:`phong`,
+:func:`blinn_phong`, :func:`lighting` and :func:`shade` also work inside a fragment shader
+compiled by Numba (:mod:`parvo.jit`, where ``lights`` is an EyeLights uniform), with the
+same results.
 """
 
 import numpy as np
@@ -31,7 +32,7 @@ from .._kernels.lighting import light_batch, max0, pow32, pow_batch, pow_rows
 from .._kernels.vector import dot_rows, normalize_rows
 
 from ..errors import ShapeError, StateError
-from .lights import DIRECTIONAL, SPOT, EyeLights
+from .lights import DIRECTIONAL, SPOT, EyeLights, LightArrays
 
 __all__ = ["normalize", "dot", "reflect", "lambert", "phong", "blinn_phong", "SPECULAR_MODELS",
            "each_light", "lighting", "shade"]
@@ -443,3 +444,106 @@ def _specular_jit(rows):
 
 overload(blinn_phong)(_specular_jit(_blinn_phong_rows))
 overload(phong)(_specular_jit(_phong_rows))
+
+
+def _is_lights(t):
+    return isinstance(t, types.BaseNamedTuple) and t.instance_class is LightArrays
+
+
+def _rows_array(a):
+    return _array(a) and a.ndim == 2
+
+
+def _colour_rows(c):
+    """A colour argument as float32 rows: an (F, k) or (k,) array, or a tuple of numbers."""
+
+
+@overload(_colour_rows)
+def _colour_rows_typer(c):
+    if _array(c):
+        return lambda c: _rows2d(c)
+    if isinstance(c, types.UniTuple) and isinstance(c.dtype, types.Number):
+        return lambda c: np.array(c, np.float32).reshape(1, len(c))
+    return None
+
+
+def _shininess_rows(s, n):
+    """shininess as float32 (1,) (a number) or (n,) (one per point)."""
+
+
+@overload(_shininess_rows)
+def _shininess_rows_typer(s, n):
+    if isinstance(s, types.Number):
+        return lambda s, n: np.full(1, np.float32(s))
+    if isinstance(s, types.Array) and s.ndim == 1:
+        def each(s, n):
+            if s.shape[0] != n:
+                raise ValueError("shininess must be a number or an (F,) array")
+            return s.astype(np.float32)
+        return each
+    return None
+
+
+@njit(cache=True, nogil=True)
+def _lighting_rows(lights, position, normal, shininess, specular_model, local_viewer):
+    if specular_model != "blinn_phong" and specular_model != "phong":
+        raise ValueError("specular_model must be 'blinn_phong' or 'phong'")
+    p, n = _rows2d(position), _rows2d(normal)
+    if p.shape[1] != 3 or n.shape[1] != 3 or p.shape[0] != n.shape[0]:
+        raise ValueError("position and normal must be (F, 3) arrays with the same rows")
+    F = p.shape[0]
+    s = _shininess_rows(shininess, F)
+    # As lighting() above: points as (3, F) rows, the normals a copy normalized in place.
+    P, N = np.ascontiguousarray(p.T), np.ascontiguousarray(n.T)
+    D, S = np.empty((3, F), np.float32), np.empty((3, F), np.float32)
+    light_batch(F, P, N, lights.ambient, lights.kind, lights.position, lights.to_light,
+                lights.spot_direction, lights.color, lights.attenuation, lights.cos_cutoff,
+                lights.exponent, s, specular_model == "phong", local_viewer, D, S,
+                np.empty((9, F), np.float32))
+    return np.ascontiguousarray(D.T), np.ascontiguousarray(S.T)
+
+
+@overload(lighting)
+def _lighting_jit(lights, position, normal, shininess=32.0, specular_model="blinn_phong",
+                  local_viewer=True):
+    if not (_is_lights(lights) and _rows_array(position) and _rows_array(normal)):
+        return None
+
+    def impl(lights, position, normal, shininess=32.0, specular_model="blinn_phong",
+             local_viewer=True):
+        return _lighting_rows(lights, position, normal, shininess, specular_model,
+                              local_viewer)
+    return impl
+
+
+@njit(cache=True, nogil=True)
+def _shade_rows(d, s, base, specular, emission):
+    # emission + base * diffuse, then + specular * specular light, in float32 as shade().
+    F = d.shape[0]
+    for c in (base, specular, emission):
+        if (c.shape[0] != F and c.shape[0] != 1) or c.shape[1] < 3:
+            raise ValueError("shade: colours must be (3,), (4,), (F, 3) or (F, 4)")
+    out = np.empty((F, 3), np.float32)
+    for i in range(F):
+        ib, isp, ie = min(i, base.shape[0] - 1), min(i, specular.shape[0] - 1), \
+            min(i, emission.shape[0] - 1)
+        for c in range(3):
+            out[i, c] = (emission[ie, c] + base[ib, c] * d[i, c]) + specular[isp, c] * s[i, c]
+    return out
+
+
+@overload(shade)
+def _shade_jit(lights, position, normal, base_color=(0.8, 0.8, 0.8), specular=(0.5, 0.5, 0.5),
+               shininess=32.0, emission=(0.0, 0.0, 0.0), specular_model="blinn_phong",
+               local_viewer=True):
+    if not (_is_lights(lights) and _rows_array(position) and _rows_array(normal)):
+        return None
+
+    def impl(lights, position, normal, base_color=(0.8, 0.8, 0.8), specular=(0.5, 0.5, 0.5),
+             shininess=32.0, emission=(0.0, 0.0, 0.0), specular_model="blinn_phong",
+             local_viewer=True):
+        d, s = _lighting_rows(lights, position, normal, shininess, specular_model,
+                              local_viewer)
+        return _shade_rows(d, s, _colour_rows(base_color), _colour_rows(specular),
+                           _colour_rows(emission))
+    return impl
