@@ -8,6 +8,7 @@ window coordinates, by :func:`parvo.rasterization.setup_triangles` (§14.6.1).
 
 import numpy as np
 
+from ._kernels.assembly import index_range, widen_indices
 from .errors import ShapeError
 
 __all__ = ["assemble_triangles"]
@@ -39,13 +40,24 @@ def assemble_triangles(indices, n_vertices):
         raise ShapeError(
             f"indices must have shape (T, 3) or (3T,) for triangles, got shape {idx.shape}"
         )
-    idx = idx.astype(np.int64, copy=False)  # read, never written: no copy needed
+    if idx.size and idx.dtype.kind == "u" and idx.dtype.itemsize == 8 \
+            and int(idx.max()) >= n_vertices:
+        raise ShapeError(f"indices must lie in [0, {n_vertices - 1}] (the draw has {n_vertices} "
+                         f"vertices), found {int(idx.max())}")
     if idx.size:
-        lo, hi = int(idx.min()), int(idx.max())
+        # One pass: the range, and int64 indices (the same array, read and never written,
+        # when they already are).
+        flat = np.ascontiguousarray(idx).reshape(-1)
+        if idx.dtype == np.int64:
+            lo, hi = index_range(flat)
+        else:
+            wide = np.empty(flat.shape, np.int64)
+            lo, hi = widen_indices(flat, wide)
+            idx = wide.reshape(-1, 3)
         if lo < 0 or hi >= n_vertices:
             bad = lo if lo < 0 else hi
             raise ShapeError(
                 f"indices must lie in [0, {n_vertices - 1}] (the draw has {n_vertices} "
                 f"vertices), found {bad}"
             )
-    return idx
+    return idx.astype(np.int64, copy=False)
