@@ -147,10 +147,15 @@ def _blinn_phong_jit(base, f, u):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def blinn_phong_jit(f, u):
+def _color_base(f, u):
     base = np.empty((len(f.helper), 3), np.float32)
     base[:] = u.color
-    return _blinn_phong_jit(base, f, u)
+    return base
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def blinn_phong_jit(f, u):
+    return _blinn_phong_jit(_color_base(f, u), f, u)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -179,9 +184,7 @@ def _library_shading_jit(base, f, u):
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def library_jit(f, u):
-    base = np.empty((len(f.helper), 3), np.float32)
-    base[:] = u.color
-    return _library_shading_jit(base, f, u)
+    return _library_shading_jit(_color_base(f, u), f, u)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")

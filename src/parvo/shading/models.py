@@ -393,31 +393,34 @@ def _normalize_jit(v):
     return lambda v: _normalize2d(_rows2d(v))[0]
 
 
-@overload(dot)
-def _dot_jit(a, b):
-    if not (_array(a) and _array(b)):
-        return None
-    if _shape_back(a, b):
-        return lambda a, b: _dot2d(_rows2d(a), _rows2d(b))
-    return lambda a, b: _dot2d(_rows2d(a), _rows2d(b))[0]
+@njit(cache=True, nogil=True)
+def _dot_rows(a, b):
+    return _dot2d(_rows2d(a), _rows2d(b))
 
 
-@overload(reflect)
-def _reflect_jit(i, n):
-    if not (_array(i) and _array(n)):
-        return None
-    if _shape_back(i, n):
-        return lambda i, n: _reflect2d(_rows2d(i), _rows2d(n))
-    return lambda i, n: _reflect2d(_rows2d(i), _rows2d(n))[0]
+@njit(cache=True, nogil=True)
+def _reflect_rows(a, b):
+    return _reflect2d(_rows2d(a), _rows2d(b))
 
 
-@overload(lambert)
-def _lambert_jit(n, l):
-    if not (_array(n) and _array(l)):
-        return None
-    if _shape_back(n, l):
-        return lambda n, l: _lambert1d(_dot2d(_rows2d(n), _rows2d(l)))
-    return lambda n, l: _lambert1d(_dot2d(_rows2d(n), _rows2d(l)))[0]
+@njit(cache=True, nogil=True)
+def _lambert_rows(a, b):
+    return _lambert1d(_dot2d(_rows2d(a), _rows2d(b)))
+
+
+def _two_vectors_jit(rows):
+    def typer(a, b):
+        if not (_array(a) and _array(b)):
+            return None
+        if _shape_back(a, b):
+            return lambda a, b: rows(a, b)
+        return lambda a, b: rows(a, b)[0]
+    return typer
+
+
+overload(dot)(_two_vectors_jit(_dot_rows))
+overload(reflect)(_two_vectors_jit(_reflect_rows))
+overload(lambert)(_two_vectors_jit(_lambert_rows))
 
 
 @njit(cache=True, nogil=True)
