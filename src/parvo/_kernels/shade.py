@@ -16,6 +16,7 @@ are interpolated together, as the lanes of vector operations (:mod:`parvo._kerne
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01
@@ -36,10 +37,19 @@ UNLIT = 2  # unlit_fragment: base colour plus emission
 TOON = 3  # toon_fragment: banded diffuse light, hard-edged highlight
 GOOCH = 4  # gooch_fragment: warm-to-cool tone from the key light, and its highlight
 FACETED = 5  # faceted_fragment: lighting with the normal dFdx(p) x dFdy(p)
+# The lighting kernel of each program: 0 light_batch, 1 toon_batch, 2 gooch_batch, 3 none.
+_KERNEL = {PHONG: 0, FACETED: 0, TOON: 1, GOOCH: 2, GOURAUD: 3, UNLIT: 3}
+
+
+def kernel_tag(program):
+    """``program``'s lighting kernel as a type, for :func:`shade_visible`: a tuple of that
+    many zeros. The stage is then compiled once per kernel, with that kernel alone (a branch
+    on the program number would compile all of them into every stage)."""
+    return (0,) * _KERNEL[program]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, cols, flat,
+def shade_visible(lane0, step, program, kernel, vis, IW, vid, prov, bary, front, var, cols, flat,
                   textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
                   base_color, specular, emission, ambient, kind, position, to_light,
                   spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
@@ -48,7 +58,7 @@ def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, co
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
     ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
-    would.
+    would; ``kernel`` is :func:`kernel_tag` of the program.
 
     ``cols`` (7,) column starts in ``var``: eye_position, eye_normal, uv, diffuse_light,
     specular_light, back_diffuse_light, back_specular_light (those the program does not read
@@ -92,17 +102,17 @@ def shade_visible(lane0, step, program, vis, IW, vid, prov, bary, front, var, co
                                        use, acc, P, Nn, B, SG, XY, D, S)
                 nq += q
                 nf += count
-                _finish_row(program, count, P, Nn, B, SG, XY, D, S, T, ambient, kind, position,
-                            to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent,
-                            shininess, phong_model, local_viewer, bands, threshold, cool, warm,
-                            gooch, specular, emission, color, cmask)
+                _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind,
+                            position, to_light, spot_direction, lcolor, attenuation, cos_cutoff,
+                            exponent, shininess, phong_model, local_viewer, bands, threshold,
+                            cool, warm, gooch, specular, emission, color, cmask)
         counts[lane, 0] = nq
         counts[lane, 1] = nf
 
 
 @njit(cache=True, error_model="numpy")
-def _finish_row(program, count, P, Nn, B, SG, XY, D, S, T, ambient, kind, position, to_light,
-                spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
+def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind, position,
+                to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
                 phong_model, local_viewer, bands, threshold, cool, warm, gooch, specular,
                 emission, color, cmask):
     """The fragments 0 .. count - 1 gathered from a row: light them and write their pixels."""
@@ -114,21 +124,10 @@ def _finish_row(program, count, P, Nn, B, SG, XY, D, S, T, ambient, kind, positi
             Nn[0, i] = SG[i] * Nn[0, i]
             Nn[1, i] = SG[i] * Nn[1, i]
             Nn[2, i] = SG[i] * Nn[2, i]
-    if program == PHONG or program == FACETED:
-        # ... then lighting() ...
-        light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
-                    lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                    local_viewer, D, S, T)
-    elif program == TOON:
-        # ... or toon_fragment's bands and highlight.
-        toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
-                   lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                   local_viewer, bands, threshold, D, S, T)
-    elif program == GOOCH:
-        # ... or gooch_fragment's tones.
-        gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
-                    attenuation, cos_cutoff, exponent, shininess, phong_model,
-                    local_viewer, cool, warm, gooch[2], gooch[3], specular, D, S, T)
+    # ... then lighting(), toon_fragment's bands and highlight or gooch_fragment's tones.
+    _light_points(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
+                  lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                  local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T)
     # emission + base * diffuse + specular * specular light (unlit: base + emission),
     # alpha from the base, clamped: into D and B[3], one vector loop ...
     for i in range(count):
@@ -162,6 +161,51 @@ def _finish_row(program, count, P, Nn, B, SG, XY, D, S, T, ambient, kind, positi
                     color[y, x, c] = D[c, i]
             if cmask[3]:
                 color[y, x, 3] = B[3, i]
+
+
+def _light_points(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
+                  lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                  local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
+    """The light of fragments 0 .. count - 1 into D and S, by the kernel :func:`kernel_tag`
+    names."""
+
+
+@overload(_light_points)
+def _light_points_typer(kernel, count, P, Nn, B, ambient, kind, position, to_light,
+                        spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
+                        phong_model, local_viewer, bands, threshold, cool, warm, gooch, specular,
+                        D, S, T):
+    which = len(kernel.types)
+    if which == 0:
+        def lit(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
+                lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
+            light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
+                        lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                        local_viewer, D, S, T)
+        return lit
+    if which == 1:
+        def toon(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
+                 lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                 local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
+            toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
+                       lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                       local_viewer, bands, threshold, D, S, T)
+        return toon
+    if which == 2:
+        def tones(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
+                  lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                  local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
+            gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
+                        attenuation, cos_cutoff, exponent, shininess, phong_model,
+                        local_viewer, cool, warm, gooch[2], gooch[3], specular, D, S, T)
+        return tones
+
+    def none(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
+             lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
+             bands, threshold, cool, warm, gooch, specular, D, S, T):
+        pass  # GOURAUD (light from the vertex processor) and UNLIT
+    return none
 
 
 @njit(cache=True, error_model="numpy")

@@ -15,7 +15,7 @@ emission constant).
 import numpy as np
 
 from ..pipeline import pool_threads, thread_pool
-from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT,
+from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT, kernel_tag,
                               shade_visible)
 from ..textures import Texture
 from .materials import as_material
@@ -90,11 +90,13 @@ def _stage(program, u, layout):
             np.array([_get(u, name) for name in ("gooch_blue", "gooch_yellow", "gooch_alpha",
                                                  "gooch_beta")], np.float32))
 
+    kernel = kernel_tag(program)
+
     def stage(framebuffer, vis, setup, clipped, state):
         counts = np.zeros((LANES, 2), np.int64)
 
         def lanes(lane0, step):
-            shade_visible(lane0, step, program, vis, setup.IW, setup.vid, setup.prov,
+            shade_visible(lane0, step, program, kernel, vis, setup.IW, setup.vid, setup.prov,
                           setup.bary, setup.front, clipped.varyings, *args, framebuffer.color,
                           state.color_mask, counts)
 
