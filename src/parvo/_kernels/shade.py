@@ -163,49 +163,54 @@ def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind
                 color[y, x, 3] = B[3, i]
 
 
-def _light_points(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
-                  lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                  local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
-    """The light of fragments 0 .. count - 1 into D and S, by the kernel :func:`kernel_tag`
-    names."""
+@njit(cache=True, error_model="numpy")
+def _lit(count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
+         attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
+         threshold, cool, warm, gooch, specular, D, S, T):
+    light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
+                attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S, T)
+
+
+@njit(cache=True, error_model="numpy")
+def _toon(count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
+          attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
+          threshold, cool, warm, gooch, specular, D, S, T):
+    toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
+               attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
+               threshold, D, S, T)
+
+
+@njit(cache=True, error_model="numpy")
+def _tones(count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
+           attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
+           threshold, cool, warm, gooch, specular, D, S, T):
+    gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor, attenuation,
+                cos_cutoff, exponent, shininess, phong_model, local_viewer, cool, warm,
+                gooch[2], gooch[3], specular, D, S, T)
+
+
+@njit(cache=True)
+def _unlit(*args):
+    pass  # GOURAUD (light from the vertex processor) and UNLIT
+
+
+_BY_KERNEL = (_lit, _toon, _tones, _unlit)
+
+
+def _light_points(kernel, *args):
+    """The light of the fragments gathered from a row into D and S, by the kernel that
+    :func:`kernel_tag` names."""
+    _BY_KERNEL[len(kernel)](*args)
 
 
 @overload(_light_points)
-def _light_points_typer(kernel, count, P, Nn, B, ambient, kind, position, to_light,
-                        spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
-                        phong_model, local_viewer, bands, threshold, cool, warm, gooch, specular,
-                        D, S, T):
-    which = len(kernel.types)
-    if which == 0:
-        def lit(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
-                lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
-            light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
-                        lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                        local_viewer, D, S, T)
-        return lit
-    if which == 1:
-        def toon(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
-                 lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                 local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
-            toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
-                       lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                       local_viewer, bands, threshold, D, S, T)
-        return toon
-    if which == 2:
-        def tones(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
-                  lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                  local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
-            gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
-                        attenuation, cos_cutoff, exponent, shininess, phong_model,
-                        local_viewer, cool, warm, gooch[2], gooch[3], specular, D, S, T)
-        return tones
+def _light_points_typer(kernel, *args):
+    # Compiled with the one kernel the tag's type names.
+    light = _BY_KERNEL[len(kernel.types)]
 
-    def none(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
-             lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
-             bands, threshold, cool, warm, gooch, specular, D, S, T):
-        pass  # GOURAUD (light from the vertex processor) and UNLIT
-    return none
+    def impl(kernel, *args):
+        light(*args)
+    return impl
 
 
 @njit(cache=True, error_model="numpy")
