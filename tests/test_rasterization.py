@@ -415,3 +415,30 @@ def test_watertight_rectangle_triangulations(seed, kind, step, nx, ny, perspecti
             e = (r[0] - q[0]) * (cy[sel] - q[1]) - (r[1] - q[1]) * (cx[sel] - q[0])
             slack = 0 if exact else 0.005 * np.hypot(*(r - q))
             assert (sign * e >= -slack).all()
+
+
+def test_setup_keeps_its_arrays_for_the_next_draw_once_free():
+    # Each thread keeps one set of setup arrays from draw to draw; a draw made while they are
+    # in use (from inside a shader) gets its own.
+    from parvo.rasterization import setup_triangles
+    from parvo.state import make_state
+
+    rng = np.random.default_rng(4)
+    position = np.c_[rng.uniform(-1, 1, (300, 2)), rng.uniform(0, 1, 300),
+                     np.ones(300)].astype(np.float32)
+    tris = rng.integers(0, 300, (100, 3))
+    state = make_state((64, 64), "less", True, None, "ccw", None, (True,) * 4, None,
+                       (0.0, 1.0))
+    first = setup_triangles(position, tris, state, (64, 64))
+    X, bary = first.X.copy(), first.bary.copy()
+    second = setup_triangles(position, tris[::-1], state, (64, 64))
+    assert not np.shares_memory(first.X, second.X)
+    assert np.array_equal(first.X, X) and np.array_equal(first.bary, bary)
+    kept = first.X
+    del first, second
+    third = setup_triangles(position, tris[::-1], state, (64, 64))
+    assert np.shares_memory(third.X, kept)
+    fresh = setup_triangles(position, tris[::-1], state, (64, 64))  # third is in use
+    for name in ("X", "Y", "Z", "IW", "vid", "area", "bias", "front", "bbox", "bary", "src",
+                 "prov", "start", "tris"):
+        assert np.array_equal(getattr(third, name), getattr(fresh, name)), name

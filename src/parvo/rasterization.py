@@ -16,6 +16,8 @@ A quad is (triangle, lower-left pixel x, y, 4-bit coverage mask); bit k is pixel
 (x + (k & 1), y + (k >> 1)). Uncovered pixels of a quad become helper fragments.
 """
 
+import threading
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,14 +101,54 @@ def setup_triangles(position, triangles, state, fb_size):
     sx1, sy1 = min(vx + vw, width), min(vy + vh, height)
     tris = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1, 3)
     per_vertex = _k.window_coords(position, float(vx), float(vy), float(vw), float(vh), zn, zf)
-    X, Y, Z, IW, vid, area, bias, front, bbox, bary, src = _k.setup_triangles(
-        *per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1,
-    )
+    spare = _Spare.take(len(tris))
+    row, *out = spare.arrays if spare is not None else _setup_arrays(len(tris))
+    T = _k.setup_triangles(*per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1,
+                           row, *out)
+    X, Y, Z, IW, vid, area, bias, front, bbox, bary, src = (a[:T] for a in out)
     ntx, nty = -(-width // TILE), -(-height // TILE)
     start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)
     prov = tris[src, 2]
-    return TriangleSetup(X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, start,
-                         tile_tris, ntx, nty, src)
+    setup = TriangleSetup(X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, start,
+                          tile_tris, ntx, nty, src)
+    if spare is not None:
+        weakref.finalize(setup, spare.release)  # its arrays are free again with it
+    return setup
+
+
+def _setup_arrays(n):
+    """Scratch and outputs of the setup kernel for up to n triangles (see its doc)."""
+    return (np.empty(n, np.int64), np.empty((n, 3), np.int64), np.empty((n, 3), np.int64),
+            np.empty((n, 3), np.float64), np.empty((n, 3), np.float64),
+            np.empty((n, 3), np.int64), np.empty(n, np.int64), np.empty((n, 3), np.int64),
+            np.empty(n, np.bool_), np.empty((n, 4), np.int32), np.empty((n, 6), np.float64),
+            np.empty(n, np.int64))
+
+
+class _Spare:
+    """One set of setup arrays kept per thread, from draw to draw, for the largest draw so
+    far. Fresh memory is costly for big draws: its pages are mapped and zeroed as they are
+    first written (a 1M-triangle draw writes about 80 MB). A draw made while the set is in
+    use (from inside a shader) gets new arrays."""
+
+    _local = threading.local()
+
+    def __init__(self, n):
+        self.arrays = _setup_arrays(n)
+        self.busy = False
+
+    @classmethod
+    def take(cls, n):
+        spare = getattr(cls._local, "spare", None)
+        if spare is not None and spare.busy:
+            return None
+        if spare is None or len(spare.arrays[0]) < n:
+            spare = cls._local.spare = cls(n)
+        spare.busy = True
+        return spare
+
+    def release(self):
+        self.busy = False
 
 
 def resolve_visibility(setup, depth, state):

@@ -92,38 +92,30 @@ def _drawn(XV, YV, a, b, c, front_ccw, cull):
 
 
 @njit(cache=True, parallel=True, nogil=True)
-def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1):
+def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, row, X,
+                    Y, Z, IW, vid, area, bias, front, bbox, bary, src):
     """Triangle setup: facing, culling, bounding boxes, barycentric planes.
 
     Takes the per-vertex results of :func:`window_coords`. Only the triangles drawn (not
     degenerate, not culled) get a row, in primitive order; ``src`` gives each one's index in
-    ``tris``.
+    ``tris``. Returns T, the number drawn; rows 0 .. T - 1 of the outputs (arrays with at
+    least as many rows as ``tris``; ``row`` (N,) int64 is scratch) get:
 
-    Returns X, Y (T, 3) int64 fixed-point window coordinates (ccw order), Z (T, 3) float64
-    window depth, IW (T, 3) float64 1/w_clip, vid (T, 3) vertex ids in that order,
-    area (T,) int64 twice the fixed-point area (> 0), bias (T, 3) int64 fill-rule bias per
-    edge, front (T,) bool, bbox (T, 4) int32 inclusive pixel box (x0, y0, x1, y1) clamped to
-    the scissor [sx0, sx1) x [sy0, sy1) (empty: x0 > x1), bary (T, 6) float64 barycentric
-    planes (see ``barycentrics``) and src (T,) int64.
+    X, Y (T, 3) int64 fixed-point window coordinates (ccw order), Z (T, 3) float64 window
+    depth, IW (T, 3) float64 1/w_clip, vid (T, 3) vertex ids in that order, area (T,) int64
+    twice the fixed-point area (> 0), bias (T, 3) int64 fill-rule bias per edge, front (T,)
+    bool, bbox (T, 4) int32 inclusive pixel box (x0, y0, x1, y1) clamped to the scissor
+    [sx0, sx1) x [sy0, sy1) (empty: x0 > x1), bary (T, 6) float64 barycentric planes (see
+    ``barycentrics``) and src (T,) int64.
     """
     N = tris.shape[0]
-    row = np.empty(N, np.int64)
     for t in prange(N):
         _, drawn = _drawn(XV, YV, tris[t, 0], tris[t, 1], tris[t, 2], front_ccw, cull)
         row[t] = 1 if drawn else 0
-    row = np.cumsum(row)
-    T = row[-1] if N else 0
-    X = np.empty((T, 3), np.int64)
-    Y = np.empty((T, 3), np.int64)
-    Z = np.empty((T, 3), np.float64)
-    IW = np.empty((T, 3), np.float64)
-    vid = np.empty((T, 3), np.int64)
-    area = np.empty(T, np.int64)
-    bias = np.empty((T, 3), np.int64)
-    front = np.empty(T, np.bool_)
-    bbox = np.empty((T, 4), np.int32)
-    bary = np.empty((T, 6), np.float64)
-    src = np.empty(T, np.int64)
+    total = 0
+    for t in range(N):  # running count: row[n] - 1 is triangle n's row
+        total += row[t]
+        row[t] = total
     for n in prange(N):
         a, b, c = tris[n, 0], tris[n, 1], tris[n, 2]
         a2, drawn = _drawn(XV, YV, a, b, c, front_ccw, cull)
@@ -178,7 +170,7 @@ def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1
         bbox[t, 1] = max(-((HALF - mny) // ONE), sy0)
         bbox[t, 2] = min((mxx - HALF) // ONE, sx1 - 1)
         bbox[t, 3] = min((mxy - HALF) // ONE, sy1 - 1)
-    return X, Y, Z, IW, vid, area, bias, front, bbox, bary, src
+    return total
 
 
 @njit(cache=True, inline="always")
