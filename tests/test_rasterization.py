@@ -419,7 +419,25 @@ def test_watertight_rectangle_triangulations(seed, kind, step, nx, ny, perspecti
 
 def test_setup_keeps_its_arrays_for_the_next_draw_once_free():
     # Each thread keeps one set of setup arrays from draw to draw; a draw made while they are
-    # in use (from inside a shader) gets its own.
+    # in use (from inside a shader) gets its own. On a new thread, which has no set yet.
+    import threading
+
+    errors = []
+
+    def body():
+        try:
+            _setup_reuse()
+        except BaseException as err:  # re-raised below, on the test's thread
+            errors.append(err)
+
+    t = threading.Thread(target=body)
+    t.start()
+    t.join()
+    if errors:
+        raise errors[0]
+
+
+def _setup_reuse():
     from parvo.rasterization import setup_triangles
     from parvo.state import make_state
 
