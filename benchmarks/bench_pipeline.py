@@ -51,22 +51,20 @@ def timed(fn, frames):
     return statistics.median(times)
 
 
+# The user shaders' rows: (path, program for textured or not).
+USER_PATHS = (("user NumPy shader", user_program),
+              ("user NumPy shader, parvo.shading functions", library_program),
+              ("user Numba shader", jit_program),
+              ("user Numba shader, parvo.shading functions", library_jit_program))
+
+
 def compare(name, objects, size, frames, rows, builtin=True):
     textured = "tex" in objects[0][1]
     gl = Llvmpipe(objects, size)
     t_gl = timed(gl.render, frames)
-    prog = user_program(textured)
-    t_user = timed(lambda: render_parvo(objects, size, prog), frames)
-    rows.append((name, "user NumPy shader", t_user, t_gl))
-    prog = library_program(textured)
-    t_lib = timed(lambda: render_parvo(objects, size, prog), frames)
-    rows.append((name, "user NumPy shader, parvo.shading functions", t_lib, t_gl))
-    prog = jit_program(textured)
-    t_jit = timed(lambda: render_parvo(objects, size, prog), frames)
-    rows.append((name, "user Numba shader", t_jit, t_gl))
-    prog = library_jit_program(textured)
-    t_lib_jit = timed(lambda: render_parvo(objects, size, prog), frames)
-    rows.append((name, "user Numba shader, parvo.shading functions", t_lib_jit, t_gl))
+    for path, make in USER_PATHS:
+        prog = make(textured)
+        rows.append((name, path, timed(lambda: render_parvo(objects, size, prog), frames), t_gl))
     if builtin:
         from parvo.shading import programs
 

@@ -8,7 +8,7 @@ window coordinates, by :func:`parvo.rasterization.setup_triangles` (§14.6.1).
 
 import numpy as np
 
-from ._kernels.assembly import index_range, widen_indices
+from ._kernels.assembly import index_range
 from .errors import ShapeError
 
 __all__ = ["assemble_triangles"]
@@ -48,11 +48,9 @@ def assemble_triangles(indices, n_vertices):
         # One pass: the range, and int64 indices (the same array, read and never written,
         # when they already are).
         flat = np.ascontiguousarray(idx).reshape(-1)
-        if idx.dtype == np.int64:
-            lo, hi = index_range(flat)
-        else:
-            wide = np.empty(flat.shape, np.int64)
-            lo, hi = widen_indices(flat, wide)
+        wide = np.empty(0 if idx.dtype == np.int64 else flat.shape, np.int64)
+        lo, hi = index_range(flat, wide)
+        if len(wide):
             idx = wide.reshape(-1, 3)
         if lo < 0 or hi >= n_vertices:
             bad = lo if lo < 0 else hi

@@ -299,7 +299,7 @@ def _shader_threads(chunks, program):
     return n if layer in ("omp", "tbb") else 1
 
 
-def _shade(ctx, quads, covered, emit, stop=()):
+def _shade(ctx, quads, covered, emit, stop=None):
     """Interpolate and run the fragment shader over all quads, CHUNK_QUADS at a time, and
     hand each chunk's results to ``emit(q0, q1, rgba, discarded, frag_coord)``: rgba
     (4 (q1 - q0), 4) float32, the discard mask and gl_FragCoord of quads [q0, q1).
@@ -308,19 +308,20 @@ def _shade(ctx, quads, covered, emit, stop=()):
     fragment shader invocations in parallel and in no set order: a shader must not depend on
     the order of its calls, and ``emit`` is called from the thread that shaded the chunk.
     NumPy and parvo's kernels release the GIL while they work. Chunks not yet started when
-    ``stop`` is no longer empty are skipped. ``covered``: :func:`_covered` of the quads.
+    the list ``stop`` is no longer empty are skipped; a chunk that raises adds itself to it.
+    ``covered``: :func:`_covered` of the quads.
     """
     program, u, layout, clipped, setup = ctx
     helper_all = ~covered
-    failed = []
+    stop = [] if stop is None else stop
 
     def chunk(q0):
-        if stop or failed:
+        if stop:
             return
         try:
             shade(q0)
         except BaseException:
-            failed.append(q0)
+            stop.append(q0)
             raise
 
     def shade(q0):

@@ -5,26 +5,15 @@ from numba import njit
 
 
 @njit(cache=True, nogil=True)
-def widen_indices(idx, out):
-    """out[i] = idx[i] as int64 (``out`` may be ``idx`` itself); returns (min, max) of idx.
-
-    ``idx`` is a non-empty 1-D array of integers.
-    """
+def index_range(idx, out):
+    """(min, max) of a non-empty 1-D array of integers, in one pass; if ``out`` has rows
+    (as many as ``idx``), it gets ``idx`` as int64 in the same pass."""
+    widen = out.shape[0] > 0
     lo = hi = np.int64(idx[0])
     for i in range(idx.shape[0]):
         v = np.int64(idx[i])
         lo = min(lo, v)
         hi = max(hi, v)
-        out[i] = v
-    return lo, hi
-
-
-@njit(cache=True, nogil=True)
-def index_range(idx):
-    """(min, max) of a non-empty 1-D array of integers, in one pass."""
-    lo = hi = np.int64(idx[0])
-    for i in range(idx.shape[0]):
-        v = np.int64(idx[i])
-        lo = min(lo, v)
-        hi = max(hi, v)
+        if widen:
+            out[i] = v
     return lo, hi
