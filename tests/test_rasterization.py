@@ -182,7 +182,7 @@ def test_viewport_offsets_and_scissors():
 
 # --- single triangles against the analytic test ---------------------------------------------------
 
-@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("seed", range(40))
 def test_triangle_coverage_equals_point_in_triangle_on_grid(seed):
     rng = np.random.default_rng(seed)
     size = (48, 40)
@@ -194,7 +194,9 @@ def test_triangle_coverage_equals_point_in_triangle_on_grid(seed):
     count, stats = coverage_count(*size, to_clip(tri / 256.0, size))
     np.testing.assert_array_equal(count, expected.astype(int))
     assert stats.fragments == expected.sum()
-    assert owners(*size, to_clip(tri / 256.0, size))[expected].tolist() == [0] * expected.sum()
+    # The visibility pass (covered runs of each row) gives the same pixels.
+    np.testing.assert_array_equal(owners(*size, to_clip(tri / 256.0, size)),
+                                  np.where(expected, 0, -1))
 
 
 @pytest.mark.parametrize("seed", range(12))

@@ -311,23 +311,57 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
         dx0, dy0 = -(cy - by) * ONE, (cx - bx) * ONE
         dx1, dy1 = -(ay - cy) * ONE, (ax - cx) * ONE
         dx2, dy2 = -(by - ay) * ONE, (bx - ax) * ONE
-        b0, b1, b2 = bias[t, 0], bias[t, 1], bias[t, 2]
+        c0, c1, c2 = r0 - bias[t, 0], r1 - bias[t, 1], r2 - bias[t, 2]
+        z0, z1, z2 = Z[t, 0], Z[t, 1], Z[t, 2]
+        o0, o1, l1x, l1y, l2x, l2y = (bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3],
+                                      bary[t, 4], bary[t, 5])
+        less = depth_func == 1 and depth_mask
         for y in range(y0, y1 + 1):
-            e0, e1, e2 = r0, r1, r2
-            for x in range(x0, x1 + 1):
-                if e0 - b0 >= 0 and e1 - b1 >= 0 and e2 - b2 >= 0:
-                    l0, l1, l2 = barycentrics(bary, t, x, y)
-                    z = window_depth(Z, t, l1, l2)
-                    if depth_func < 0 or depth_passes(depth_func, z, depth[y, x]):
-                        vis[y, x] = t
-                        if depth_mask and depth_func >= 0:
-                            depth[y, x] = z
-                e0 += dx0
-                e1 += dx1
-                e2 += dx2
-            r0 += dy0
-            r1 += dy1
-            r2 += dy2
+            # The covered pixels of the row are one run: where all three edge functions,
+            # less their fill-rule bias, are >= 0.
+            lo, hi = _covered_run(c0, c1, c2, dx0, dx1, dx2, x1 - x0)
+            c0 += dy0
+            c1 += dy1
+            c2 += dy2
+            if lo > hi:
+                continue
+            drow = depth[y]
+            vrow = vis[y]
+            dy = y + 0.5 - o1
+            for x in range(x0 + lo, x0 + hi + 1):
+                # barycentrics() and window_depth(), written out.
+                dx = x + 0.5 - o0
+                l1 = l1x * dx + l1y * dy
+                l2 = l2x * dx + l2y * dy
+                z = np.float32(z0 + l1 * (z1 - z0) + l2 * (z2 - z0))
+                if less:
+                    # GL_LESS with depth writes, the usual case, as a select the compiler
+                    # turns into vector code.
+                    win = z < drow[x]
+                    vrow[x] = t if win else vrow[x]
+                    drow[x] = z if win else drow[x]
+                elif depth_func < 0 or depth_passes(depth_func, z, drow[x]):
+                    vrow[x] = t
+                    if depth_mask and depth_func >= 0:
+                        drow[x] = z
+
+
+@njit(cache=True, inline="always")
+def _edge_run(c, d, n, lo, hi):
+    """Narrow [lo, hi] to the i in [0, n] with c + i d >= 0 (exact integer arithmetic)."""
+    if d > 0:
+        return max(lo, -(c // d)), hi  # i >= ceil(-c / d)
+    if d < 0:
+        return lo, min(hi, c // -d)  # i <= floor(c / -d)
+    return (lo, hi) if c >= 0 else (1, 0)
+
+
+@njit(cache=True, inline="always")
+def _covered_run(c0, c1, c2, d0, d1, d2, n):
+    """The first and last i in [0, n] where all of c_k + i d_k >= 0 (lo > hi: none)."""
+    lo, hi = _edge_run(c0, d0, n, 0, n)
+    lo, hi = _edge_run(c1, d1, n, lo, hi)
+    return _edge_run(c2, d2, n, lo, hi)
 
 
 @njit(cache=True)
