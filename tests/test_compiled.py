@@ -210,3 +210,34 @@ def test_vector_operations_are_their_scalar_definitions():
         simd.blend_texels(want_acc, 1, data, *k, *w)
         simd.blend_texel(want_acc, 2, data, k[1], w[0])
         assert got_acc.tobytes() == want_acc.tobytes()
+
+
+def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():
+    # A LINEAR level with both axes repeating and power-of-two sizes is filtered with the
+    # quad's four fragments as vector lanes: the bits of the plain definition and of the
+    # general filter, for coordinates far outside [0, 1], negative ones, and any lanes used.
+    from numba import njit
+
+    from parvo._kernels import sampling, simd
+
+    @njit
+    def lanes(acc, data, off, w, h, st, use, weight):
+        simd.blend_quad_repeat(acc, data, off, w, h, st, use, weight)
+
+    rng = np.random.default_rng(11)
+    border = np.zeros(4, np.float32)
+    for _ in range(300):
+        w, h = (int(v) for v in 2 ** rng.integers(0, 7, 2))
+        off = int(rng.integers(0, 5))
+        data = rng.random((off + w * h, 4)).astype(np.float32)
+        st = rng.uniform(-3, 3, (4, 2)) * 10.0 ** rng.uniform(-3, 3)
+        use = rng.random(4) < 0.7
+        weight = float(rng.choice([1.0, rng.random()]))
+        acc0 = rng.normal(size=(4, 4))
+        got, plain, general = acc0.copy(), acc0.copy(), acc0.copy()
+        lanes(got, data, off, w, h, st, use, weight)
+        simd.blend_quad_repeat(plain, data, off, w, h, st, use, weight)
+        sampling.filter_level_quad(data, off, w, h, st, use, True, 0, 0, border, weight,
+                                   general)
+        assert got.tobytes() == plain.tobytes() == general.tobytes()
+        assert np.array_equal(got[~use], acc0[~use])

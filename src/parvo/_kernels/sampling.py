@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..textures.state import MAX_TEXTURE_LOD_BIAS
-from .simd import blend_texel, blend_texels
+from .simd import blend_quad_repeat, blend_texel, blend_texels
 
 # Texture coordinates are clamped to this magnitude before floor(), so texel indices always
 # fit in int64 (far beyond any texture size; repeat and mirror modes are unaffected at the
@@ -208,13 +208,22 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
     d1, d2, f, lin, two = select_levels(lam, codes, base, q)
     ws, wt = codes[2], codes[3]
     if not two:
-        filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border, 1.0,
-                          acc)
+        _filter_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border, 1.0, acc)
         return
-    filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border,
-                      1.0 * (1 - f), acc)
-    filter_level_quad(data, offs[d2], ws_[d2], hs_[d2], st, use, lin, ws, wt, border, 1.0 * f,
-                      acc)
+    _filter_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border,
+                 1.0 * (1 - f), acc)
+    _filter_quad(data, offs[d2], ws_[d2], hs_[d2], st, use, lin, ws, wt, border, 1.0 * f, acc)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _filter_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc):
+    """:func:`filter_level_quad`; for LINEAR with both axes repeating on a level whose sizes
+    are powers of two (the usual mipmapped texture), the same arithmetic with the four
+    fragments as vector lanes (:func:`simd.blend_quad_repeat`), in line."""
+    if linear and ws == 0 and wt == 0 and w & (w - 1) == 0 and h & (h - 1) == 0:
+        blend_quad_repeat(acc, data, off, w, h, st, use, weight)
+    else:
+        filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc)
 
 
 @njit(cache=True, inline="always")

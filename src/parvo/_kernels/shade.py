@@ -213,7 +213,7 @@ def _light_points_typer(kernel, *args):
     return impl
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
                 toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, two_sided, ids,
                 st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S):

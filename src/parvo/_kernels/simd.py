@@ -33,6 +33,26 @@ def blend_texel(acc, m, data, k, w):
         acc[m, c] = acc[m, c] + w * data[k, c]
 
 
+def blend_quad_repeat(acc, data, off, w, h, st, use, weight):
+    """acc[m] += ``weight`` x the LINEAR sample at st[m] (4, 2) of a level of w x h texels
+    starting at row ``off`` of ``data``, for the fragments m of a quad with use[m], when w and
+    h are powers of two and both axes repeat: the arithmetic of
+    ``sampling.filter_level_quad``, with the four fragments as vector lanes up to the
+    blends."""
+    for m in range(4):
+        if use[m]:
+            cu = st[m, 0] * w - 0.5
+            cv = st[m, 1] * h - 0.5
+            fu, fv = np.floor(cu), np.floor(cv)
+            a, b = cu - fu, cv - fv
+            i0, j0 = int(fu) & (w - 1), int(fv) & (h - 1)
+            i1, j1 = (i0 + 1) & (w - 1), (j0 + 1) & (h - 1)
+            r0, r1 = off + j0 * w, off + j1 * w
+            blend_texels(acc, m, data, r0 + i0, r0 + i1, r1 + i0, r1 + i1,
+                         weight * (1 - a) * (1 - b), weight * a * (1 - b),
+                         weight * (1 - a) * b, weight * a * b)
+
+
 # A quad's four pixels are the lanes: pixel m is (qx + (m & 1), qy + (m >> 1)).
 
 def quad_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw):
@@ -89,18 +109,27 @@ def _row(context, builder, ary_t, ary, i, i_t, vector):
     return builder.bitcast(p, vector.as_pointer())
 
 
+def _blend(context, builder, acc_t, acc, m, m_t, data_t, data, ks, ws):
+    """acc[m, :] += w data[k, :] for the (k, w) of ks (int64) and ws (splat <4 x double>) in
+    turn, as <4 x double>."""
+    row = _row(context, builder, acc_t, acc, m, m_t, _D4)
+    o = builder.load(row, align=8)
+    for k, w in zip(ks, ws):
+        texel = _row(context, builder, data_t, data, k, types.int64, _F4)
+        o = builder.fadd(o, builder.fmul(w, builder.fpext(builder.load(texel, align=4), _D4)))
+    builder.store(o, row, align=8)
+
+
 def _blend_codegen(n):
     """acc[m, :] += w_i data[k_i, :] for i = 0 .. n - 1 in turn, as <4 x double>."""
 
     def codegen(context, builder, sig, args):
-        row = _row(context, builder, sig.args[0], args[0], args[1], sig.args[1], _D4)
-        o = builder.load(row, align=8)
-        ks, ws = slice(3, 3 + n), slice(3 + n, 3 + 2 * n)
-        for k, k_t, w, w_t in zip(args[ks], sig.args[ks], args[ws], sig.args[ws]):
-            texel = _row(context, builder, sig.args[2], args[2], k, k_t, _F4)
-            t = builder.fpext(builder.load(texel, align=4), _D4)
-            o = builder.fadd(o, builder.fmul(_f64(context, builder, w, w_t), t))
-        builder.store(o, row, align=8)
+        ks = [context.cast(builder, k, k_t, types.int64)
+              for k, k_t in zip(args[3:3 + n], sig.args[3:3 + n])]
+        ws = [_f64(context, builder, w, w_t)
+              for w, w_t in zip(args[3 + n:3 + 2 * n], sig.args[3 + n:3 + 2 * n])]
+        _blend(context, builder, sig.args[0], args[0], args[1], sig.args[1], sig.args[2],
+               args[2], ks, ws)
         return context.get_dummy_value()
 
     return codegen
@@ -118,6 +147,75 @@ def _blend_texel(typingctx, acc, m, data, k, w):
     if not (_c2d(acc, types.float64) and _c2d(data, types.float32)):
         return None
     return types.void(acc, m, data, k, w), _blend_codegen(1)
+
+
+@intrinsic
+def _blend_quad_repeat(typingctx, acc, data, off, w, h, st, use, weight):
+    if not (_c2d(acc, types.float64) and _c2d(data, types.float32)
+            and _c2d(st, types.float64) and isinstance(use, types.Array)
+            and use.dtype == types.boolean and use.ndim == 1 and use.layout == "C"):
+        return None
+    sig = types.void(acc, data, off, w, h, st, use, weight)
+
+    def codegen(context, builder, sig, args):
+        acc, data, off, w, h, st, use, weight = args
+        i64x4 = ir.VectorType(_I64, 4)
+        off, w, h = (context.cast(builder, v, t, types.int64)
+                     for v, t in zip((off, w, h), sig.args[2:5]))
+        # The fragments' s and t as two vectors, from the 8 float64 of st.
+        st8 = builder.load(_row(context, builder, sig.args[5], st, ir.Constant(_I64, 0),
+                                types.int64, ir.VectorType(ir.DoubleType(), 8)), align=8)
+        undef8 = ir.Constant(ir.VectorType(ir.DoubleType(), 8), ir.Undefined)
+        lanes = [builder.shuffle_vector(st8, undef8, ir.Constant(
+            ir.VectorType(ir.IntType(32), 4), [c, c + 2, c + 4, c + 6])) for c in (0, 1)]
+        # Lanes not sampled may hold anything (a non-finite coordinate): use 0 there.
+        a = context.make_array(sig.args[6])(context, builder, use)
+        used = builder.load(builder.bitcast(a.data, ir.VectorType(ir.IntType(8), 4)
+                                            .as_pointer()), align=1)
+        used = builder.icmp_unsigned("!=", used, ir.Constant(ir.VectorType(ir.IntType(8), 4),
+                                                             [0] * 4))
+        floor = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_D4, [_D4]),
+                                               "llvm.floor.v4f64")
+        half, one = ir.Constant(_D4, [0.5] * 4), ir.Constant(_D4, [1.0] * 4)
+
+        def axis(c, n):
+            # _linear_axis(c * n, n, repeat) for a power of two n.
+            c = builder.select(used, c, ir.Constant(_D4, [0.0] * 4))
+            c = builder.fsub(builder.fmul(c, builder.sitofp(_splat(builder, n, i64x4), _D4)),
+                             half)
+            f = builder.call(floor, [c])
+            mask = _splat(builder, builder.sub(n, ir.Constant(_I64, 1)), i64x4)
+            i0 = builder.and_(builder.fptosi(f, i64x4), mask)
+            i1 = builder.and_(builder.add(i0, ir.Constant(i64x4, [1] * 4)), mask)
+            return i0, i1, builder.fsub(c, f)
+
+        i0, i1, fa = axis(lanes[0], w)
+        j0, j1, fb = axis(lanes[1], h)
+        wv = _f64(context, builder, weight, sig.args[7])
+        wa0 = builder.fmul(wv, builder.fsub(one, fa))
+        wa1 = builder.fmul(wv, fa)
+        nb = builder.fsub(one, fb)
+        weights = (builder.fmul(wa0, nb), builder.fmul(wa1, nb), builder.fmul(wa0, fb),
+                   builder.fmul(wa1, fb))
+        # Rows j w as shifts, w being a power of two.
+        cttz = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(_I64, [_I64, ir.IntType(1)]), "llvm.cttz.i64")
+        shift = _splat(builder, builder.call(cttz, [w, ir.Constant(ir.IntType(1), 1)]), i64x4)
+        offv = _splat(builder, off, i64x4)
+        r0 = builder.add(offv, builder.shl(j0, shift))
+        r1 = builder.add(offv, builder.shl(j1, shift))
+        texels = (builder.add(r0, i0), builder.add(r0, i1), builder.add(r1, i0),
+                  builder.add(r1, i1))
+        for m in range(4):
+            lane = ir.Constant(ir.IntType(32), m)
+            with builder.if_then(builder.extract_element(used, lane)):
+                ks = [builder.extract_element(k, lane) for k in texels]
+                ws = [_splat(builder, builder.extract_element(x, lane), _D4) for x in weights]
+                _blend(context, builder, sig.args[0], acc, ir.Constant(_I64, m), types.int64,
+                       sig.args[1], data, ks, ws)
+        return context.get_dummy_value()
+
+    return sig, codegen
 
 
 @intrinsic
@@ -187,6 +285,14 @@ def _blend_texels_overload(acc, m, data, k0, k1, k2, k3, w0, w1, w2, w3):
 def _blend_texel_overload(acc, m, data, k, w):
     def impl(acc, m, data, k, w):
         _blend_texel(acc, m, data, k, w)
+
+    return impl
+
+
+@overload(blend_quad_repeat, inline="always")
+def _blend_quad_repeat_overload(acc, data, off, w, h, st, use, weight):
+    def impl(acc, data, off, w, h, st, use, weight):
+        _blend_quad_repeat(acc, data, off, w, h, st, use, weight)
 
     return impl
 
