@@ -9,6 +9,8 @@ stored counter-clockwise; edge k is the edge opposite vertex k, and its edge fun
 pixel centre, divided by twice the area, is vertex k's window-space barycentric coordinate.
 """
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -328,37 +330,70 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
             drow = depth[y]
             vrow = vis[y]
             dy = y + 0.5 - o1
+            if less:
+                # GL_LESS with depth writes, the usual case, in a loop the compiler turns
+                # into vector code (unsigned indices: no wraparound of negative ones).
+                for i in range(np.uint64(hi - lo + 1)):
+                    x = np.uint64(x0 + lo) + i
+                    z = _depth_at(np.int64(x), dy, o0, l1x, l1y, l2x, l2y, z0, z1, z2)
+                    if z < drow[x]:
+                        vrow[x] = t
+                        drow[x] = z
+                continue
             for x in range(x0 + lo, x0 + hi + 1):
-                # barycentrics() and window_depth(), written out.
-                dx = x + 0.5 - o0
-                l1 = l1x * dx + l1y * dy
-                l2 = l2x * dx + l2y * dy
-                z = np.float32(z0 + l1 * (z1 - z0) + l2 * (z2 - z0))
-                if less:
-                    # GL_LESS with depth writes, the usual case, as a select the compiler
-                    # turns into vector code.
-                    win = z < drow[x]
-                    vrow[x] = t if win else vrow[x]
-                    drow[x] = z if win else drow[x]
-                elif depth_func < 0 or depth_passes(depth_func, z, drow[x]):
+                z = _depth_at(x, dy, o0, l1x, l1y, l2x, l2y, z0, z1, z2)
+                if depth_func < 0 or depth_passes(depth_func, z, drow[x]):
                     vrow[x] = t
                     if depth_mask and depth_func >= 0:
                         drow[x] = z
 
 
 @njit(cache=True, inline="always")
+def _depth_at(x, dy, o0, l1x, l1y, l2x, l2y, z0, z1, z2):
+    """barycentrics() and window_depth() at pixel x of a row, dy from the row's centre."""
+    dx = x + 0.5 - o0
+    l1 = l1x * dx + l1y * dy
+    l2 = l2x * dx + l2y * dy
+    return np.float32(z0 + l1 * (z1 - z0) + l2 * (z2 - z0))
+
+
+@njit(cache=True, inline="always")
 def _edge_run(c, d, n, lo, hi):
-    """Narrow [lo, hi] to the i in [0, n] with c + i d >= 0 (exact integer arithmetic)."""
+    """Narrow [lo, hi] to the i in [0, n] with c + i d >= 0.
+
+    The bound is first estimated by a float64 division (an integer one costs far more),
+    then moved until the integer test holds exactly: the result is exact.
+    """
     if d > 0:
-        return max(lo, -(c // d)), hi  # i >= ceil(-c / d)
+        # The least i with c + i d >= 0.
+        i = np.int64(math.ceil(-c / d))
+        while c + i * d < 0:
+            i += 1
+        while c + (i - 1) * d >= 0:
+            i -= 1
+        return max(lo, i), hi
     if d < 0:
-        return lo, min(hi, c // -d)  # i <= floor(c / -d)
+        # The greatest i with c + i d >= 0.
+        i = np.int64(math.floor(c / -d))
+        while c + i * d < 0:
+            i -= 1
+        while c + (i + 1) * d >= 0:
+            i += 1
+        return lo, min(hi, i)
     return (lo, hi) if c >= 0 else (1, 0)
 
 
 @njit(cache=True, inline="always")
 def _covered_run(c0, c1, c2, d0, d1, d2, n):
     """The first and last i in [0, n] where all of c_k + i d_k >= 0 (lo > hi: none)."""
+    if n < 8:
+        # A narrow span: test its pixels from either end (the covered ones are one run).
+        lo, hi = 0, n
+        while lo <= n and not (c0 + lo * d0 >= 0 and c1 + lo * d1 >= 0 and c2 + lo * d2 >= 0):
+            lo += 1
+        while hi > lo and not (c0 + hi * d0 >= 0 and c1 + hi * d1 >= 0 and c2 + hi * d2 >= 0):
+            hi -= 1
+        return lo, hi
     lo, hi = _edge_run(c0, d0, n, 0, n)
     lo, hi = _edge_run(c1, d1, n, lo, hi)
     return _edge_run(c2, d2, n, lo, hi)
