@@ -184,6 +184,10 @@ def test_vector_operations_are_their_scalar_definitions():
         simd.quad_smooth(pw, a[0], a[1], a[2], out, row)
 
     @njit
+    def smooth_to(pw, a, out, o, step):
+        simd.quad_smooth_to(pw, a[0], a[1], a[2], out, o, step)
+
+    @njit
     def blend(acc, data, k, w):
         simd.blend_texels(acc, 1, data, k[0], k[1], k[2], k[3], w[0], w[1], w[2], w[3])
         simd.blend_texel(acc, 2, data, k[1], w[0])
@@ -201,6 +205,13 @@ def test_vector_operations_are_their_scalar_definitions():
         smooth(got, a, got32, 1)
         simd.quad_smooth(want, a[0], a[1], a[2], want32, 1)
         assert got32.tobytes() == want32.tobytes()
+        for step in (1, 3):
+            o = int(rng.integers(0, 3))
+            got1, want1 = np.zeros(16, np.float32), np.zeros(16, np.float32)
+            smooth_to(got, a, got1, o, step)
+            simd.quad_smooth_to(want, a[0], a[1], a[2], want1, o, step)
+            assert got1.tobytes() == want1.tobytes()
+            assert np.array_equal(got1[o:o + 4 * step:step], want32[1])
         data = rng.random((16, 4)).astype(np.float32)
         k = rng.integers(0, 16, 4)
         w = rng.random(4)

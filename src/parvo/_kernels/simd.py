@@ -78,6 +78,13 @@ def quad_smooth(pw, a0, a1, a2, out, row):
         out[row, m] = np.float32(pw[0, m] * a0 + pw[1, m] * a1 + pw[2, m] * a2)
 
 
+def quad_smooth_to(pw, a0, a1, a2, out, o, step):
+    """out[o + m step] = float32(pw[0, m] a0 + pw[1, m] a1 + pw[2, m] a2) for the four pixels
+    m: :func:`quad_smooth` into every step-th element of a 1D float32 ``out``."""
+    for m in range(4):
+        out[o + m * step] = np.float32(pw[0, m] * a0 + pw[1, m] * a1 + pw[2, m] * a2)
+
+
 # --- LLVM ----------------------------------------------------------------------------------
 
 _I64 = ir.IntType(64)
@@ -251,6 +258,17 @@ def _quad_weights(typingctx, b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw):
     return sig, codegen
 
 
+def _smooth(context, builder, sig, args):
+    """float32(pw[0] a0 + pw[1] a1 + pw[2] a2) as <4 x float>, from args (pw, a0, a1, a2)."""
+    total = None
+    for k in range(3):
+        w = builder.load(_row(context, builder, sig.args[0], args[0], ir.Constant(_I64, k),
+                              types.int64, _D4), align=8)
+        term = builder.fmul(w, _f64(context, builder, args[1 + k], sig.args[1 + k]))
+        total = term if total is None else builder.fadd(total, term)
+    return builder.fptrunc(total, _F4)
+
+
 @intrinsic
 def _quad_smooth(typingctx, pw, a0, a1, a2, out, row):
     if not (_c2d(pw, types.float64) and _c2d(out, types.float32)):
@@ -258,14 +276,36 @@ def _quad_smooth(typingctx, pw, a0, a1, a2, out, row):
     sig = types.void(pw, a0, a1, a2, out, row)
 
     def codegen(context, builder, sig, args):
-        total = None
-        for k in range(3):
-            w = builder.load(_row(context, builder, sig.args[0], args[0], ir.Constant(_I64, k),
-                                  types.int64, _D4), align=8)
-            term = builder.fmul(w, _f64(context, builder, args[1 + k], sig.args[1 + k]))
-            total = term if total is None else builder.fadd(total, term)
         dst = _row(context, builder, sig.args[4], args[4], args[5], sig.args[5], _F4)
-        builder.store(builder.fptrunc(total, _F4), dst, align=4)
+        builder.store(_smooth(context, builder, sig, args), dst, align=4)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _quad_smooth_to(typingctx, pw, a0, a1, a2, out, o, step):
+    if not (_c2d(pw, types.float64) and isinstance(out, types.Array)
+            and out.dtype == types.float32 and out.ndim == 1 and out.layout == "C"):
+        return None
+    sig = types.void(pw, a0, a1, a2, out, o, step)
+
+    def codegen(context, builder, sig, args):
+        value = _smooth(context, builder, sig, args)
+        data = context.make_array(sig.args[4])(context, builder, args[4]).data
+        o = context.cast(builder, args[5], sig.args[5], types.int64)
+        step = context.cast(builder, args[6], sig.args[6], types.int64)
+        with builder.if_else(builder.icmp_signed("==", step, ir.Constant(_I64, 1))) as (
+                one, strided):
+            with one:
+                # Consecutive elements: one vector store.
+                dst = builder.bitcast(builder.gep(data, [o]), _F4.as_pointer())
+                builder.store(value, dst, align=4)
+            with strided:
+                for m in range(4):
+                    at = builder.add(o, builder.mul(step, ir.Constant(_I64, m)))
+                    builder.store(builder.extract_element(value, ir.Constant(ir.IntType(32), m)),
+                                  builder.gep(data, [at]))
         return context.get_dummy_value()
 
     return sig, codegen
@@ -293,6 +333,14 @@ def _blend_texel_overload(acc, m, data, k, w):
 def _blend_quad_repeat_overload(acc, data, off, w, h, st, use, weight):
     def impl(acc, data, off, w, h, st, use, weight):
         _blend_quad_repeat(acc, data, off, w, h, st, use, weight)
+
+    return impl
+
+
+@overload(quad_smooth_to, inline="always")
+def _quad_smooth_to_overload(pw, a0, a1, a2, out, o, step):
+    def impl(pw, a0, a1, a2, out, o, step):
+        _quad_smooth_to(pw, a0, a1, a2, out, o, step)
 
     return impl
 
