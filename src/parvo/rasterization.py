@@ -157,7 +157,7 @@ def resolve_visibility(setup, depth, state):
     Updates ``depth`` (H, W) float32 in place (when the depth test is on and the mask allows)
     and returns ``vis`` (H, W) int32: the triangle seen at each pixel, -1 where none.
     """
-    vis = np.full(depth.shape, -1, np.int32)
+    vis = np.empty(depth.shape, np.int32)  # every pixel written by the kernel's tiles
     s = setup
     _k.resolve_visibility(s.X, s.Y, s.Z, s.area, s.bias, s.bary, s.bbox, s.start, s.tris,
                           s.ntx, depth, vis, state.depth_func, state.depth_mask)

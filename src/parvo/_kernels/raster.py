@@ -281,8 +281,9 @@ def resolve_visibility(X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth,
 
     For each covered pixel centre, in primitive order, the depth test (func < 0: disabled,
     every fragment passes) decides whether the triangle replaces the pixel's winner in ``vis``
-    (H, W) int32; ``depth`` (H, W) float32 is updated when ``depth_mask``. This is exactly the
-    outcome of GL's per-fragment operations when nothing blends or discards.
+    (H, W) int32, which each tile first sets to -1 (no triangle) where it covers it; ``depth``
+    (H, W) float32 is updated when ``depth_mask``. This is exactly the outcome of GL's
+    per-fragment operations when nothing blends or discards.
     """
     ntiles = start.shape[0] - 1
     # Tiles dealt to LANES lanes in turn: each thread gets tiles from the whole image.
@@ -298,6 +299,10 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
     """resolve_visibility for one tile (no reference counting: it allocates nothing)."""
     tx0 = (tile % ntx) * TILE
     ty0 = (tile // ntx) * TILE
+    H, W = vis.shape
+    for y in range(ty0, min(ty0 + TILE, H)):
+        for x in range(tx0, min(tx0 + TILE, W)):
+            vis[y, x] = -1
     for j in range(start[tile], start[tile + 1]):
         t = tris[j]
         x0, x1, y0, y1 = _tile_span(bbox, t, tx0, ty0)
