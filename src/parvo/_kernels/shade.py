@@ -129,23 +129,20 @@ def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind
                   lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
                   local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T)
     # emission + base * diffuse + specular * specular light (unlit: base + emission),
-    # alpha from the base, clamped: into D and B[3], one vector loop ...
-    for i in range(count):
+    # alpha from the base, clamped: into D and B[3], vector loops (one per program: a branch
+    # inside keeps the compiler from vectorizing) ...
+    for c in range(3):
+        e, k = emission[c], specular[c]
         if program == UNLIT:
-            r = B[0, i] + emission[0]
-            g = B[1, i] + emission[1]
-            b = B[2, i] + emission[2]
+            for i in range(count):
+                D[c, i] = _clamp01(B[c, i] + e)
         elif program == GOOCH:
-            r = (emission[0] + D[0, i]) + S[0, i]
-            g = (emission[1] + D[1, i]) + S[1, i]
-            b = (emission[2] + D[2, i]) + S[2, i]
+            for i in range(count):
+                D[c, i] = _clamp01((e + D[c, i]) + S[c, i])
         else:
-            r = (emission[0] + B[0, i] * D[0, i]) + specular[0] * S[0, i]
-            g = (emission[1] + B[1, i] * D[1, i]) + specular[1] * S[1, i]
-            b = (emission[2] + B[2, i] * D[2, i]) + specular[2] * S[2, i]
-        D[0, i] = _clamp01(r)
-        D[1, i] = _clamp01(g)
-        D[2, i] = _clamp01(b)
+            for i in range(count):
+                D[c, i] = _clamp01((e + B[c, i] * D[c, i]) + k * S[c, i])
+    for i in range(count):
         B[3, i] = _clamp01(B[3, i])
     # ... then to the pixels.
     if cmask[0] and cmask[1] and cmask[2] and cmask[3]:
