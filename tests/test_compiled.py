@@ -235,6 +235,10 @@ def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():
     def lanes(acc, data, off, w, h, st, use, weight):
         simd.blend_quad_repeat(acc, data, off, w, h, st, use, weight)
 
+    @njit
+    def two_levels(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use):
+        simd.blend_quad_repeat2(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use)
+
     rng = np.random.default_rng(11)
     border = np.zeros(4, np.float32)
     for _ in range(300):
@@ -252,3 +256,13 @@ def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():
                                    general)
         assert got.tobytes() == plain.tobytes() == general.tobytes()
         assert np.array_equal(got[~use], acc0[~use])
+        # Two levels (a *_MIPMAP_LINEAR sample) in one pass: the two filters in turn.
+        w2, h2 = max(w // 2, 1), max(h // 2, 1)
+        off2 = off + w * h
+        data2 = np.concatenate([data, rng.random((w2 * h2, 4)).astype(np.float32)])
+        got2, general2 = acc0.copy(), acc0.copy()
+        two_levels(got2, data2, off, w, h, 1.0 - weight, off2, w2, h2, weight, st, use)
+        for o, lw, lh, lweight in ((off, w, h, 1.0 - weight), (off2, w2, h2, weight)):
+            sampling.filter_level_quad(data2, o, lw, lh, st, use, True, 0, 0, border, lweight,
+                                       general2)
+        assert got2.tobytes() == general2.tobytes()

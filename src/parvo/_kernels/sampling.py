@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..textures.state import MAX_TEXTURE_LOD_BIAS
-from .simd import blend_quad_repeat, blend_texel, blend_texels
+from .simd import blend_quad_repeat, blend_quad_repeat2, blend_texel, blend_texels
 
 # Texture coordinates are clamped to this magnitude before floor(), so texel indices always
 # fit in int64 (far beyond any texture size; repeat and mirror modes are unaffected at the
@@ -210,9 +210,21 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
     if not two:
         _filter_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border, 1.0, acc)
         return
+    if _repeats(lin, ws, wt, ws_[d1], hs_[d1]) and _repeats(lin, ws, wt, ws_[d2], hs_[d2]):
+        # Both levels in one pass of vector lanes (the same additions in the same order).
+        blend_quad_repeat2(acc, data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
+                           ws_[d2], hs_[d2], 1.0 * f, st, use)
+        return
     _filter_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border,
                  1.0 * (1 - f), acc)
     _filter_quad(data, offs[d2], ws_[d2], hs_[d2], st, use, lin, ws, wt, border, 1.0 * f, acc)
+
+
+@njit(cache=True, inline="always")
+def _repeats(linear, ws, wt, w, h):
+    """LINEAR with both axes repeating on a level whose sizes are powers of two (the usual
+    mipmapped texture): what :mod:`parvo._kernels.simd`'s repeat filters handle."""
+    return linear and ws == 0 and wt == 0 and w & (w - 1) == 0 and h & (h - 1) == 0
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -220,7 +232,7 @@ def _filter_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc):
     """:func:`filter_level_quad`; for LINEAR with both axes repeating on a level whose sizes
     are powers of two (the usual mipmapped texture), the same arithmetic with the four
     fragments as vector lanes (:func:`simd.blend_quad_repeat`), in line."""
-    if linear and ws == 0 and wt == 0 and w & (w - 1) == 0 and h & (h - 1) == 0:
+    if _repeats(linear, ws, wt, w, h):
         blend_quad_repeat(acc, data, off, w, h, st, use, weight)
     else:
         filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc)
