@@ -207,17 +207,24 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
     lam = _final_lod(lam_b, bias, params)
     d1, d2, f, lin, two = select_levels(lam, codes, base, q)
     ws, wt = codes[2], codes[3]
+    # LINEAR with both axes repeating on levels whose sizes are powers of two (the usual
+    # mipmapped texture): the same arithmetic with the four fragments as vector lanes, the
+    # two levels of *_MIPMAP_LINEAR in one pass (the same additions in the same order).
     if not two:
-        _filter_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border, 1.0, acc)
+        if _repeats(lin, ws, wt, ws_[d1], hs_[d1]):
+            blend_quad_repeat(acc, data, offs[d1], ws_[d1], hs_[d1], st, use, 1.0)
+        else:
+            filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border,
+                              1.0, acc)
         return
     if _repeats(lin, ws, wt, ws_[d1], hs_[d1]) and _repeats(lin, ws, wt, ws_[d2], hs_[d2]):
-        # Both levels in one pass of vector lanes (the same additions in the same order).
         blend_quad_repeat2(acc, data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
                            ws_[d2], hs_[d2], 1.0 * f, st, use)
         return
-    _filter_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border,
-                 1.0 * (1 - f), acc)
-    _filter_quad(data, offs[d2], ws_[d2], hs_[d2], st, use, lin, ws, wt, border, 1.0 * f, acc)
+    filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border,
+                      1.0 * (1 - f), acc)
+    filter_level_quad(data, offs[d2], ws_[d2], hs_[d2], st, use, lin, ws, wt, border, 1.0 * f,
+                      acc)
 
 
 @njit(cache=True, inline="always")
@@ -225,17 +232,6 @@ def _repeats(linear, ws, wt, w, h):
     """LINEAR with both axes repeating on a level whose sizes are powers of two (the usual
     mipmapped texture): what :mod:`parvo._kernels.simd`'s repeat filters handle."""
     return linear and ws == 0 and wt == 0 and w & (w - 1) == 0 and h & (h - 1) == 0
-
-
-@njit(cache=True, _nrt=False, inline="always")
-def _filter_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc):
-    """:func:`filter_level_quad`; for LINEAR with both axes repeating on a level whose sizes
-    are powers of two (the usual mipmapped texture), the same arithmetic with the four
-    fragments as vector lanes (:func:`simd.blend_quad_repeat`), in line."""
-    if _repeats(linear, ws, wt, w, h):
-        blend_quad_repeat(acc, data, off, w, h, st, use, weight)
-    else:
-        filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc)
 
 
 @njit(cache=True, inline="always")
