@@ -195,6 +195,32 @@ def test_multiple_lights_add():
                                rtol=1e-6)
 
 
+@pytest.mark.parametrize("count", [1, 255, 256, 769])
+@pytest.mark.parametrize("model", ["blinn_phong", "phong"])
+def test_lighting_in_blocks_is_the_kernel_over_all_points(count, model):
+    # lighting() runs the compiled kernel on blocks of points: the bits of one run over all.
+    from parvo._kernels.lighting import light_batch
+    from parvo.shading.models import light_arrays
+
+    rng = np.random.default_rng(count)
+    p = rng.normal(size=(count, 3)).astype(np.float32) - np.float32([0, 0, 4])
+    n = rng.normal(size=(count, 3)).astype(np.float32)
+    n[::7] = 0.0  # zero normals stay zero
+    lights = shading.pack_lights([
+        PointLight((1, 1, 0), color=(1, 0.8, 0.6), attenuation=(1, 0.1, 0.02)),
+        SpotLight((0, 2, -1), (0, -1, -0.5), 50, 3), DirectionalLight((-1, -1, -1)),
+        AmbientLight(intensity=0.1)], EYE)
+    for shininess in (20.0, rng.uniform(1, 90, count).astype(np.float32)):
+        d, s = shading.lighting(lights, p, n, shininess, specular_model=model)
+        D, S = np.empty((3, count), np.float32), np.empty((3, count), np.float32)
+        light_batch(count, np.ascontiguousarray(p.T), np.ascontiguousarray(n.T),
+                    *light_arrays(lights), np.atleast_1d(np.float32(shininess)),
+                    model == "phong", True, D, S, np.empty((9, count), np.float32))
+        assert d.tobytes() == np.ascontiguousarray(D.T).tobytes()
+        assert s.tobytes() == np.ascontiguousarray(S.T).tobytes()
+        assert d.flags.c_contiguous and s.flags.c_contiguous
+
+
 def test_shade_by_hand_blinn_and_phong():
     # Light straight above at distance 2, eye at 45 degrees: every term worked out by hand.
     p, n = v3((0, 0, -4)), v3((0, 1, 0))

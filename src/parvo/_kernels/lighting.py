@@ -281,6 +281,40 @@ def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
             S[2, i] += k * cb
 
 
+# light_rows works on blocks of this many points at a time.
+ROWS = 256
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def light_rows(p, n, ambient, kind, position, to_light, spot_direction, color, attenuation,
+               cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S):
+    """:func:`light_batch` for points given as rows: p, n (F, 3) positions and normals (not
+    changed), shininess (1,) or (F,); D, S (F, 3) get the diffuse and specular light.
+
+    The points go through light_batch a block of ROWS at a time, copied into its (3, ROWS)
+    layout and back, so nothing of the size of F is transposed or allocated.
+    """
+    F = p.shape[0]
+    B = max(min(F, ROWS), 1)
+    P, N = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
+    Db, Sb = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
+    T = np.empty((9, B), np.float32)
+    for f0 in range(0, F, B):
+        count = min(B, F - f0)
+        for i in range(count):
+            for c in range(3):
+                P[c, i] = p[f0 + i, c]
+                N[c, i] = n[f0 + i, c]
+        sb = shininess if shininess.shape[0] == 1 else shininess[f0:f0 + count]
+        light_batch(count, P, N, ambient, kind, position, to_light, spot_direction, color,
+                    attenuation, cos_cutoff, exponent, sb, phong_model, local_viewer, Db, Sb,
+                    T)
+        for i in range(count):
+            for c in range(3):
+                D[f0 + i, c] = Db[c, i]
+                S[f0 + i, c] = Sb[c, i]
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, color,
                attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,

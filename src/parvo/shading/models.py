@@ -28,7 +28,7 @@ from numba import njit
 from numba.core import types
 from numba.extending import overload
 
-from .._kernels.lighting import light_batch, max0, pow32, pow_batch, pow_rows
+from .._kernels.lighting import light_rows, max0, pow32, pow_batch, pow_rows
 from .._kernels.vector import dot_rows, normalize_rows
 
 from ..errors import ShapeError, StateError
@@ -220,12 +220,10 @@ def lighting(lights, position, normal, shininess=32.0, specular_model="blinn_pho
     # Compiled (parvo._kernels.lighting): normalize n, then for each light l, its falloff f,
     # n . l and the specular term, summed as written above, stage by stage over the points.
     F = len(p)
-    P, N = np.ascontiguousarray(p.T), n.T.copy()  # N is normalized in place
-    D, S = np.empty((3, F), np.float32), np.empty((3, F), np.float32)
-    light_batch(F, P, N, *light_arrays(lights), np.ascontiguousarray(s),
-                specular_model == "phong", bool(local_viewer), D, S,
-                np.empty((9, F), np.float32))
-    return np.ascontiguousarray(D.T), np.ascontiguousarray(S.T)
+    D, S = np.empty((F, 3), np.float32), np.empty((F, 3), np.float32)
+    light_rows(p, n, *light_arrays(lights), np.ascontiguousarray(s), specular_model == "phong",
+               bool(local_viewer), D, S)
+    return D, S
 
 
 def light_arrays(lights):
@@ -496,14 +494,12 @@ def _lighting_rows(lights, position, normal, shininess, specular_model, local_vi
         raise ValueError("position and normal must be (F, 3) arrays with the same rows")
     F = p.shape[0]
     s = _shininess_rows(shininess, F)
-    # As lighting() above: points as (3, F) rows, the normals a copy normalized in place.
-    P, N = np.ascontiguousarray(p.T), np.ascontiguousarray(n.T)
-    D, S = np.empty((3, F), np.float32), np.empty((3, F), np.float32)
-    light_batch(F, P, N, lights.ambient, lights.kind, lights.position, lights.to_light,
-                lights.spot_direction, lights.color, lights.attenuation, lights.cos_cutoff,
-                lights.exponent, s, specular_model == "phong", local_viewer, D, S,
-                np.empty((9, F), np.float32))
-    return np.ascontiguousarray(D.T), np.ascontiguousarray(S.T)
+    # As lighting() above.
+    D, S = np.empty((F, 3), np.float32), np.empty((F, 3), np.float32)
+    light_rows(p, n, lights.ambient, lights.kind, lights.position, lights.to_light,
+               lights.spot_direction, lights.color, lights.attenuation, lights.cos_cutoff,
+               lights.exponent, s, specular_model == "phong", local_viewer, D, S)
+    return D, S
 
 
 @overload(lighting)
