@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._kernels.assembly import pack_columns
 from .errors import ShaderError, ShapeError
 from .program import Inputs
 
@@ -137,7 +138,7 @@ def run_vertex_shader(program, attributes, n, uniforms):
                 f"({n}, k), got dtype {a.dtype} and shape {a.shape}"
             )
         scalar = a.ndim == 1
-        col = a.reshape(n, -1).astype(np.float32)
+        col = a.reshape(n, -1).astype(np.float32, copy=False)  # packed below
         fields.append((name, start, col.shape[1], scalar))
         columns.append(col)
         modes += [_QCODE[program.qualifier(name)]] * col.shape[1]
@@ -148,6 +149,8 @@ def run_vertex_shader(program, attributes, n, uniforms):
             f"the program declares qualifiers for {sorted(unknown)}, which the vertex shader "
             f"does not return; it returns {[f[0] for f in fields]}"
         )
-    packed = np.concatenate(columns, axis=1) if columns else np.zeros((n, 0), np.float32)
+    packed = np.empty((n, start), np.float32)
+    for (_, first, _, _), col in zip(fields, columns):
+        pack_columns(packed, col, first)
     layout = VaryingLayout(tuple(fields), np.array(modes, dtype=np.int8))
     return VertexOutput(np.ascontiguousarray(pos, dtype=np.float32), packed, layout)

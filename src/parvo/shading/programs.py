@@ -196,7 +196,7 @@ def _transform(v, u, program):
     mv = _uniform_matrix(u, "model_view", (4, 4), program)
     proj = _uniform_matrix(u, "projection", (4, 4), program)
     p = _attribute(v, "position", program)
-    p = np.c_[p, np.ones(len(p), np.float32)]
+    p = np.hstack([p, np.ones((len(p), 1), np.float32)])
     return p @ (proj @ mv).T, (p @ mv.T)[:, :3]
 
 
