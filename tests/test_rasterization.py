@@ -462,26 +462,3 @@ def _setup_reuse():
     for name in ("X", "Y", "Z", "IW", "vid", "area", "bias", "front", "bbox", "bary", "src",
                  "prov", "start", "tris"):
         assert np.array_equal(getattr(third, name), getattr(fresh, name)), name
-
-
-def test_binning_in_runs_keeps_primitive_order_in_every_tile():
-    # Large draws are binned in runs of triangles at once: each tile's list must still be
-    # its triangles in primitive order, as a plain loop over the triangles makes it.
-    from parvo._kernels import raster
-
-    rng = np.random.default_rng(3)
-    T, ntx, nty = raster.BIN_SERIAL_BELOW + 3001, 9, 5
-    x0 = rng.integers(0, ntx * raster.TILE, T)
-    y0 = rng.integers(0, nty * raster.TILE, T)
-    bbox = np.stack([x0, y0, np.minimum(x0 + rng.integers(-2, 150, T), ntx * raster.TILE - 1),
-                     np.minimum(y0 + rng.integers(-2, 150, T), nty * raster.TILE - 1)],
-                    axis=1).astype(np.int32)
-    area = rng.integers(0, 4, T)  # 0: degenerate, not binned
-    start, tris = raster.bin_triangles(bbox, area, ntx, nty)
-    lists = [[] for _ in range(ntx * nty)]
-    for t in range(T):
-        if area[t] and bbox[t, 0] <= bbox[t, 2] and bbox[t, 1] <= bbox[t, 3]:
-            for ty in range(bbox[t, 1] // raster.TILE, bbox[t, 3] // raster.TILE + 1):
-                for tx in range(bbox[t, 0] // raster.TILE, bbox[t, 2] // raster.TILE + 1):
-                    lists[ty * ntx + tx].append(t)
-    assert [tris[start[i]:start[i + 1]].tolist() for i in range(ntx * nty)] == lists

@@ -191,56 +191,33 @@ def window_depth(Z, t, l1, l2):
     return np.float32(Z[t, 0] + l1 * (Z[t, 1] - Z[t, 0]) + l2 * (Z[t, 2] - Z[t, 0]))
 
 
-# bin_triangles cuts a draw into this many runs of triangles, binned at once (one run below
-# BIN_SERIAL_BELOW triangles).
-BIN_RUNS = 16
-BIN_SERIAL_BELOW = 1 << 14
-
-
-@njit(cache=True, inline="always")
-def _binned(bbox, area, t):
-    return not (area[t] == 0 or bbox[t, 0] > bbox[t, 2] or bbox[t, 1] > bbox[t, 3])
-
-
-@njit(cache=True, parallel=True, nogil=True)
+@njit(cache=True)
 def bin_triangles(bbox, area, ntx, nty):
     """Lists of triangles per TILE x TILE tile, in primitive order.
 
     Returns start (ntiles + 1,) int64 and tris (total,) int64: tile i holds
     tris[start[i]:start[i + 1]].
-
-    The triangles are cut into runs, each counted and then written by one thread; a tile's
-    list holds the first run's triangles, then the second's, ...: primitive order.
     """
     ntiles = ntx * nty
+    count = np.zeros(ntiles + 1, np.int64)
     T = bbox.shape[0]
-    runs = 1 if T < BIN_SERIAL_BELOW else BIN_RUNS
-    size = (T + runs - 1) // runs
-    count = np.zeros((runs, ntiles), np.int64)
-    for r in prange(runs):
-        for t in range(r * size, min(T, (r + 1) * size)):
-            if _binned(bbox, area, t):
-                for ty in range(bbox[t, 1] // TILE, bbox[t, 3] // TILE + 1):
-                    for tx in range(bbox[t, 0] // TILE, bbox[t, 2] // TILE + 1):
-                        count[r, ty * ntx + tx] += 1
-    # Where each run's triangles start in each tile's list.
-    start = np.zeros(ntiles + 1, np.int64)
-    fill = np.empty((runs, ntiles), np.int64)
-    for i in range(ntiles):
-        n = start[i]
-        for r in range(runs):
-            fill[r, i] = n
-            n += count[r, i]
-        start[i + 1] = n
+    for t in range(T):
+        if area[t] == 0 or bbox[t, 0] > bbox[t, 2] or bbox[t, 1] > bbox[t, 3]:
+            continue
+        for ty in range(bbox[t, 1] // TILE, bbox[t, 3] // TILE + 1):
+            for tx in range(bbox[t, 0] // TILE, bbox[t, 2] // TILE + 1):
+                count[ty * ntx + tx + 1] += 1
+    start = np.cumsum(count)
+    fill = start[:-1].copy()
     tris = np.empty(start[-1], np.int64)
-    for r in prange(runs):
-        for t in range(r * size, min(T, (r + 1) * size)):
-            if _binned(bbox, area, t):
-                for ty in range(bbox[t, 1] // TILE, bbox[t, 3] // TILE + 1):
-                    for tx in range(bbox[t, 0] // TILE, bbox[t, 2] // TILE + 1):
-                        i = ty * ntx + tx
-                        tris[fill[r, i]] = t
-                        fill[r, i] += 1
+    for t in range(T):
+        if area[t] == 0 or bbox[t, 0] > bbox[t, 2] or bbox[t, 1] > bbox[t, 3]:
+            continue
+        for ty in range(bbox[t, 1] // TILE, bbox[t, 3] // TILE + 1):
+            for tx in range(bbox[t, 0] // TILE, bbox[t, 2] // TILE + 1):
+                i = ty * ntx + tx
+                tris[fill[i]] = t
+                fill[i] += 1
     return start, tris
 
 
