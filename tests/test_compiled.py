@@ -63,6 +63,14 @@ def _plain(program):
 
 CASES = {
     "textured, trilinear": dict(material=Material(base_color=_texture(), shininess=40.0)),
+    # Powers of two, repeating, LINEAR in each level: the stage built with the vector-lane
+    # filters alone (shade.sampler_tag).
+    "textured, trilinear, power-of-two sizes": dict(material=Material(
+        base_color=_texture(size=(64, 16)), shininess=40.0)),
+    "textured, linear mipmap nearest, power-of-two sizes": dict(material=Material(
+        base_color=_texture("linear_mipmap_nearest", size=(32, 32)))),
+    "textured, linear, power-of-two sizes": dict(material=Material(
+        base_color=_texture("linear", size=(16, 64)))),
     "textured, anisotropic, clamped": dict(material=Material(
         base_color=_texture(aniso=8.0, wrap="clamp_to_edge"), specular=(0.9, 0.5, 0.2))),
     "textured, nearest, mirrored, odd size": dict(material=Material(
@@ -82,12 +90,33 @@ CASES = {
 }
 
 
+def test_the_stage_variant_follows_the_sampler_state():
+    from parvo._kernels.shade import sampler_tag
+
+    lanes, general = (0,), ()
+    assert sampler_tag(None) == lanes
+    for texture, tag in [(_texture(size=(64, 16)), lanes),
+                         (_texture("linear", size=(16, 64)), lanes),
+                         (_texture("linear_mipmap_nearest", size=(32, 32)), lanes),
+                         (_texture(), general),  # 48 x 40
+                         (_texture(size=(64, 16), wrap="clamp_to_edge"), general),
+                         (_texture(size=(64, 16), aniso=4.0), general),
+                         (_texture("nearest_mipmap_linear", size=(64, 16)), general)]:
+        assert sampler_tag(texture.sampler_arrays()) == tag, texture
+    single = parvo.Texture(np.zeros((16, 64, 4), np.uint8), min_filter="linear")
+    assert sampler_tag(single.sampler_arrays()) == lanes  # no mipmaps: the base level alone
+    nearest = parvo.Texture(np.zeros((16, 64, 4), np.uint8), mipmaps=True,
+                            min_filter="linear_mipmap_linear", mag_filter="nearest")
+    assert sampler_tag(nearest.sampler_arrays()) == general
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_compiled_phong_matches_the_numpy_shaders(name):
     _check_same(programs.phong, CASES[name])
 
 
-OTHER_CASES = ("textured, trilinear", "constant, phong model, all light kinds",
+OTHER_CASES = ("textured, trilinear", "textured, trilinear, power-of-two sizes",
+               "constant, phong model, all light kinds",
                "no culling, one-sided", "no culling, two-sided", "colour mask",
                "textured, nearest, mirrored, odd size", "no lights")
 

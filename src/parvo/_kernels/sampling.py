@@ -196,16 +196,7 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
     The level of detail and the levels (:func:`select_levels`) are chosen once for the quad;
     st is clamped in place; a non-finite coordinate gives (0, 0, 0, 0).
     """
-    for m in range(4):
-        for c in range(4):
-            acc[m, c] = 0.0
-        if use[m]:
-            if math.isfinite(st[m, 0]) and math.isfinite(st[m, 1]):
-                st[m, 0], st[m, 1] = _finite_coord(st[m, 0]), _finite_coord(st[m, 1])
-            else:
-                use[m] = False
-    lam = _final_lod(lam_b, bias, params)
-    d1, d2, f, lin, two = select_levels(lam, codes, base, q)
+    d1, d2, f, lin, two = _quad_levels(codes, params, base, q, st, use, lam_b, bias, acc)
     ws, wt = codes[2], codes[3]
     # LINEAR with both axes repeating on levels whose sizes are powers of two (the usual
     # mipmapped texture): the same arithmetic with the four fragments as vector lanes, the
@@ -218,13 +209,60 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
                               1.0, acc)
         return
     if _repeats(lin, ws, wt, ws_[d1], hs_[d1]) and _repeats(lin, ws, wt, ws_[d2], hs_[d2]):
-        blend_quad_repeat2(acc, data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
-                           ws_[d2], hs_[d2], 1.0 * f, st, use)
+        _blend_two_levels(data, offs, ws_, hs_, st, use, d1, d2, f, acc)
         return
     filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border,
                       1.0 * (1 - f), acc)
     filter_level_quad(data, offs[d2], ws_[d2], hs_[d2], st, use, lin, ws, wt, border, 1.0 * f,
                       acc)
+
+
+@njit(cache=True, _nrt=False)
+def sample_quad_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
+                         bias, acc):
+    """:func:`sample_quad` for a sampler whose every sample takes the vector-lane filters
+    (:func:`filters_in_lanes`): the same result, compiled without the general filters."""
+    d1, d2, f, lin, two = _quad_levels(codes, params, base, q, st, use, lam_b, bias, acc)
+    if not two:
+        blend_quad_repeat(acc, data, offs[d1], ws_[d1], hs_[d1], st, use, 1.0)
+    else:
+        _blend_two_levels(data, offs, ws_, hs_, st, use, d1, d2, f, acc)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _quad_levels(codes, params, base, q, st, use, lam_b, bias, acc):
+    """sample_quad's first steps: acc zeroed, st clamped (use[m] cleared for a non-finite
+    coordinate), the levels (:func:`select_levels`) of the quad's level of detail."""
+    for m in range(4):
+        for c in range(4):
+            acc[m, c] = 0.0
+        if use[m]:
+            if math.isfinite(st[m, 0]) and math.isfinite(st[m, 1]):
+                st[m, 0], st[m, 1] = _finite_coord(st[m, 0]), _finite_coord(st[m, 1])
+            else:
+                use[m] = False
+    return select_levels(_final_lod(lam_b, bias, params), codes, base, q)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _blend_two_levels(data, offs, ws_, hs_, st, use, d1, d2, f, acc):
+    blend_quad_repeat2(acc, data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
+                       ws_[d2], hs_[d2], 1.0 * f, st, use)
+
+
+def filters_in_lanes(sampler):
+    """Whether every sample of ``sampler`` (:meth:`Texture.sampler_arrays`) with one isotropic
+    footprint per quad takes the vector-lane filters: LINEAR inside every level (minification
+    and magnification), both axes repeating, no anisotropy, and every level it may read with
+    power-of-two sizes. A compiled stage for such a texture is built with those filters
+    alone, like a shader variant for the sampler's state."""
+    codes, params = sampler.codes, sampler.params
+    base = int(sampler.levels[0])
+    last = int(sampler.levels[1]) if codes[0] >= 2 else base  # without mipmaps: the base
+    sizes = [(int(sampler.ws[d]), int(sampler.hs[d])) for d in range(base, last + 1)]
+    return bool(codes[0] & 1 == 1 and codes[1] == 1 and codes[2] == 0 and codes[3] == 0
+                and not (codes[0] >= 2 and params[3] > 1.0)
+                and all(w & (w - 1) == 0 and h & (h - 1) == 0 for w, h in sizes))
 
 
 @njit(cache=True, inline="always")

@@ -21,7 +21,8 @@ from numba.extending import overload
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01
 from .raster import block_ids, quad_mask
-from .sampling import footprint_lod, sample_fragment, sample_quad
+from .sampling import (filters_in_lanes, footprint_lod, sample_fragment, sample_quad,
+                       sample_quad_in_lanes)
 from .simd import quad_smooth, quad_weights
 
 # Bands of BAND rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets
@@ -48,8 +49,17 @@ def kernel_tag(program):
     return (0,) * _KERNEL[program]
 
 
+def sampler_tag(sampler):
+    """Which texture filters :func:`shade_visible` is compiled with, as a type: (0,) for the
+    vector-lane filters alone, when every sample of ``sampler`` takes them
+    (:func:`sampling.filters_in_lanes`) or there is no texture (None); () for all of them.
+    Like a shader variant for the sampler's state: less code to compile for the usual
+    texture."""
+    return (0,) if sampler is None or filters_in_lanes(sampler) else ()
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
-def shade_visible(lane0, step, program, kernel, vis, IW, vid, prov, bary, front, var, cols, flat,
+def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bary, front, var, cols, flat,
                   textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
                   base_color, specular, emission, ambient, kind, position, to_light,
                   spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
@@ -58,7 +68,8 @@ def shade_visible(lane0, step, program, kernel, vis, IW, vid, prov, bary, front,
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
     ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
-    would; ``kernel`` is :func:`kernel_tag` of the program.
+    would; ``kernel`` is :func:`kernel_tag` of the program, ``sampler`` :func:`sampler_tag` of
+    its texture.
 
     ``cols`` (7,) column starts in ``var``: eye_position, eye_normal, uv, diffuse_light,
     specular_light, back_diffuse_light, back_specular_light (those the program does not read
@@ -96,10 +107,10 @@ def shade_visible(lane0, step, program, kernel, vis, IW, vid, prov, bary, front,
         # Bands lane, lane + LANES, ... of BAND rows of 2x2 blocks.
         for band in range(lane, (nby + BAND - 1) // BAND, LANES):
             for by in range(band * BAND, min(nby, (band + 1) * BAND)):
-                q, count = _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols,
-                                       flat, textured, tdata, toffs, tws, ths, tlevels, tcodes,
-                                       tparams, tborder, base_color, two_sided, ids, st, pw, Q,
-                                       use, acc, P, Nn, B, SG, XY, D, S)
+                q, count = _gather_row(program, sampler, by, vis, IW, vid, prov, bary, front,
+                                       var, cols, flat, textured, tdata, toffs, tws, ths,
+                                       tlevels, tcodes, tparams, tborder, base_color, two_sided,
+                                       ids, st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S)
                 nq += q
                 nf += count
                 _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind,
@@ -211,7 +222,8 @@ def _light_points_typer(kernel, *args):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, textured, tdata,
+def _gather_row(program, sampler, by, vis, IW, vid, prov, bary, front, var, cols, flat,
+                textured, tdata,
                 toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, two_sided, ids,
                 st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
@@ -271,8 +283,8 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
                 # One isotropic footprint for the quad: its covered fragments sampled together.
                 for m in range(4):
                     use[m] = bits >> m & 1 == 1
-                sample_quad(tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, st, use,
-                            lam_q, 0.0, acc)
+                _sample_quad_by(sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams,
+                                tborder, st, use, lam_q, 0.0, acc)
             if faceted:
                 # One-sided: back faces keep their outward normal (faceted_fragment).
                 sign = -_ONE if (not two_sided and not front[t]) else _ONE
@@ -310,9 +322,9 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
                     for c in range(4):
                         B[c, count] = np.float32(acc[m, c])
                 elif textured:
-                    a0, a1, a2, a3 = sample_fragment(tdata, toffs, tws, ths, base, q, tcodes,
-                                                     tparams, tborder, st[m, 0], st[m, 1],
-                                                     lam_q, n_q, ms_q, mt_q, 0.0)
+                    a0, a1, a2, a3 = _sample_fragment_by(
+                        sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder,
+                        st[m, 0], st[m, 1], lam_q, n_q, ms_q, mt_q, 0.0)
                     B[0, count], B[1, count] = np.float32(a0), np.float32(a1)
                     B[2, count], B[3, count] = np.float32(a2), np.float32(a3)
                 else:
@@ -323,3 +335,34 @@ def _gather_row(program, by, vis, IW, vid, prov, bary, front, var, cols, flat, t
                 XY[1, count] = qy + (m >> 1)
                 count += 1
     return nq, count
+
+
+def _sample_quad_by(sampler, *args):
+    """sample_quad, or sample_quad_in_lanes when :func:`sampler_tag` says so."""
+    (sample_quad_in_lanes if len(sampler) else sample_quad)(*args)
+
+
+@overload(_sample_quad_by)
+def _sample_quad_by_typer(sampler, *args):
+    sample = sample_quad_in_lanes if len(sampler.types) else sample_quad
+
+    def impl(sampler, *args):
+        sample(*args)
+    return impl
+
+
+def _sample_fragment_by(sampler, *args):
+    """sample_fragment (an anisotropic footprint); never called for a sampler without
+    anisotropy, whose stage is then compiled without it."""
+    return (0.0, 0.0, 0.0, 0.0) if len(sampler) else sample_fragment(*args)
+
+
+@overload(_sample_fragment_by)
+def _sample_fragment_by_typer(sampler, *args):
+    if len(sampler.types):
+        def impl(sampler, *args):
+            return 0.0, 0.0, 0.0, 0.0
+    else:
+        def impl(sampler, *args):
+            return sample_fragment(*args)
+    return impl

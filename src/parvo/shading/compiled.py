@@ -16,7 +16,7 @@ import numpy as np
 
 from ..pipeline import pool_threads, thread_pool
 from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT, kernel_tag,
-                              shade_visible)
+                              sampler_tag, shade_visible)
 from ..textures import Texture
 from .materials import as_material
 from .models import light_arrays
@@ -91,14 +91,15 @@ def _stage(program, u, layout):
                                                  "gooch_beta")], np.float32))
 
     kernel = kernel_tag(program)
+    sampler = sampler_tag(tex if textured else None)
 
     def stage(framebuffer, vis, setup, clipped, state):
         counts = np.zeros((LANES, 2), np.int64)
 
         def lanes(lane0, step):
-            shade_visible(lane0, step, program, kernel, vis, setup.IW, setup.vid, setup.prov,
-                          setup.bary, setup.front, clipped.varyings, *args, framebuffer.color,
-                          state.color_mask, counts)
+            shade_visible(lane0, step, program, kernel, sampler, vis, setup.IW, setup.vid,
+                          setup.prov, setup.bary, setup.front, clipped.varyings, *args,
+                          framebuffer.color, state.color_mask, counts)
 
         threads = pool_threads()
         if threads == 1:
