@@ -21,7 +21,8 @@ from .interpolation import interpolate
 from .jit import fragment_inputs, uniform_inputs
 from .per_fragment import apply_fragment_ops, write_visible
 from .program import Inputs, Program
-from .rasterization import rasterize, resolve_visibility, setup_triangles, visible_quads
+from .rasterization import (covered_fragments, rasterize, resolve_visibility, setup_triangles,
+                            visible_quads)
 from .state import make_state
 from .vertex import check_attributes, run_vertex_shader
 
@@ -156,7 +157,7 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
         kill[4 * q0 : 4 * q1] = discarded
         z[4 * q0 : 4 * q1] = coord[:, 2]
 
-    _shade(ctx, quads, _covered(quads), keep)
+    _shade(ctx, quads, covered_fragments(quads), keep)
     apply_fragment_ops(framebuffer, quads, 0, len(quads), rgba, kill, z, state)
     stats.path = "ordered"
     _count(stats, quads, kill)
@@ -170,7 +171,7 @@ def _shade_visible(ctx, quads, framebuffer, state):
     """
     written = []  # (q0, q1, the colours each chunk replaced)
     discards = []
-    covered = _covered(quads)
+    covered = covered_fragments(quads)
 
     def write(q0, q1, out, discarded, coord):
         if discarded.any() and (discarded & covered[4 * q0 : 4 * q1]).any():
@@ -198,16 +199,11 @@ def _shade_visible(ctx, quads, framebuffer, state):
 _COVERED = np.array([bin(m).count("1") for m in range(16)], np.int64)
 
 
-def _covered(quads):
-    """(4 Q,) bool: whether fragment 4 q + k (pixel k of quad q) is covered."""
-    return ((quads.mask[:, None] >> np.arange(4, dtype=np.uint8)) & 1 == 1).reshape(-1)
-
-
 def _count(stats, quads, kill):
     stats.quads = len(quads)
     stats.fragments = int(_COVERED[quads.mask].sum())
     if kill is not None and kill.any():
-        stats.discarded = int((kill & _covered(quads)).sum())
+        stats.discarded = int((kill & covered_fragments(quads)).sum())
 
 
 def set_num_threads(n):
@@ -309,7 +305,7 @@ def _shade(ctx, quads, covered, emit, stop=None):
     the order of its calls, and ``emit`` is called from the thread that shaded the chunk.
     NumPy and parvo's kernels release the GIL while they work. Chunks not yet started when
     the list ``stop`` is no longer empty are skipped; a chunk that raises adds itself to it.
-    ``covered``: :func:`_covered` of the quads.
+    ``covered``: :func:`covered_fragments` of the quads.
     """
     program, u, layout, clipped, setup = ctx
     helper_all = ~covered

@@ -25,7 +25,7 @@ import numpy as np
 from ._kernels import raster as _k
 
 __all__ = ["TriangleSetup", "Quads", "setup_triangles", "rasterize", "resolve_visibility",
-           "visible_quads", "SUBPIXEL_BITS", "TILE"]
+           "covered_fragments", "visible_quads", "SUBPIXEL_BITS", "TILE"]
 
 SUBPIXEL_BITS = _k.SUBPIXEL_BITS
 TILE = _k.TILE
@@ -162,6 +162,13 @@ def resolve_visibility(setup, depth, state):
     _k.resolve_visibility(s.X, s.Y, s.Z, s.area, s.bias, s.bary, s.bbox, s.start, s.tris,
                           s.ntx, depth, vis, state.depth_func, state.depth_mask)
     return vis
+
+
+def covered_fragments(quads):
+    """(4 Q,) bool: whether fragment 4 q + k (pixel k of quad q) is covered."""
+    out = np.empty(4 * len(quads), np.bool_)
+    _k.covered_fragments(quads.mask, out)
+    return out
 
 
 def visible_quads(vis, setup):

@@ -85,6 +85,14 @@ def write_visible(color, qx, qy, qmask, q0, q1, rgba, old, cmask, clamp):
                 x, y = qx[q] + (k & 1), qy[q] + (k >> 1)
                 if x < W and y < H:
                     f = 4 * i + k
+                    if every and keep and clamp:
+                        # The usual write, its four channels at once.
+                        px, src, dst = color[y, x], rgba[f], old[f]
+                        for c in range(4):
+                            dst[c] = px[c]
+                        for c in range(4):
+                            px[c] = _clamp01(src[c])
+                        continue
                     for c in range(4):
                         if every or cmask[c]:
                             if keep:

@@ -254,6 +254,15 @@ def quad_mask(ids, k):
     return bits
 
 
+@njit(cache=True, nogil=True)
+def covered_fragments(mask, out):
+    """out (4 Q,) bool: whether pixel k of quad q is covered, bit k of mask[q] (Q,) uint8."""
+    for q in range(mask.shape[0]):
+        m = mask[q]
+        for k in range(4):
+            out[4 * q + k] = (m >> k) & 1 == 1
+
+
 @njit(cache=True, inline="always")
 def depth_passes(func, z, stored):
     """glDepthFunc comparison (§17.3.4); func codes follow state.DEPTH_FUNCS."""

@@ -59,8 +59,8 @@ def sampler_tag(sampler):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bary, front, var, cols, flat,
-                  textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
+def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bary, front, var,
+                  cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
                   base_color, specular, emission, ambient, kind, position, to_light,
                   spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
                   phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
