@@ -3,7 +3,8 @@
     python benchmarks/bench_pipeline.py [--frames 5] [--quick] [--write docs/performance.md]
 
 Scenes (each rendered by parvo and by llvmpipe in this run, warm, median of --frames frames,
-read back to host memory; ratio = parvo / llvmpipe):
+read back to host memory; ratio = parvo / llvmpipe, llvmpipe timed again just before each
+parvo path):
 
 1. standard: UV sphere 256 x 128 quads (65k triangles) above a ground quad, a 1024^2 RGBA
    texture sampled linear_mipmap_linear (repeated 8x on the ground), per-fragment Blinn-Phong,
@@ -59,18 +60,20 @@ USER_PATHS = (("user NumPy shader", user_program),
 
 
 def compare(name, objects, size, frames, rows, builtin=True):
+    """A row per parvo path: its median frame, and llvmpipe's timed just before it, so that
+    the machine's drift over the run moves both sides of a ratio alike."""
     textured = "tex" in objects[0][1]
     gl = Llvmpipe(objects, size)
-    t_gl = timed(gl.render, frames)
-    for path, make in USER_PATHS:
-        prog = make(textured)
-        rows.append((name, path, timed(lambda: render_parvo(objects, size, prog), frames), t_gl))
+    paths = [(path, lambda prog=make(textured): render_parvo(objects, size, prog))
+             for path, make in USER_PATHS]
     if builtin:
         from parvo.shading import programs
 
         b = builtin_uniforms(objects)
-        t_b = timed(lambda: render_parvo(b, size, programs.phong), frames)
-        rows.append((name, "built-in Phong program", t_b, t_gl))
+        paths.append(("built-in Phong program", lambda: render_parvo(b, size, programs.phong)))
+    for path, frame in paths:
+        t_gl = timed(gl.render, frames)
+        rows.append((name, path, timed(frame, frames), t_gl))
     print(f"  {name}: done", file=sys.stderr)
     return gl.renderer
 
@@ -158,7 +161,7 @@ def main():
         f"NumPy {np.__version__}, Python {platform.python_version()}, {os.cpu_count()} cores "
         f"({platform.processor() or platform.machine()}), {numba.get_num_threads()} Numba "
         f"threads; the reference is {renderer}. Median of {args.frames} warm frames, read back "
-        "to host memory.*",
+        "to host memory; llvmpipe timed again just before each parvo path.*",
         "",
         "| scene | parvo path | parvo ms | llvmpipe ms | ratio |",
         "| --- | --- | ---: | ---: | ---: |",
