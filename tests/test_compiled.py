@@ -261,8 +261,8 @@ def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():
     from parvo._kernels import sampling, simd
 
     @njit
-    def lanes(acc, data, off, w, h, st, use, weight):
-        simd.blend_quad_repeat(acc, data, off, w, h, st, use, weight)
+    def lanes(acc, data, off, w, h, weight, st, use):
+        simd.blend_quad_repeat(acc, data, off, w, h, weight, st, use)
 
     @njit
     def two_levels(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use):
@@ -279,8 +279,8 @@ def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():
         weight = float(rng.choice([1.0, rng.random()]))
         acc0 = rng.normal(size=(4, 4))
         got, plain, general = acc0.copy(), acc0.copy(), acc0.copy()
-        lanes(got, data, off, w, h, st, use, weight)
-        simd.blend_quad_repeat(plain, data, off, w, h, st, use, weight)
+        lanes(got, data, off, w, h, weight, st, use)
+        simd.blend_quad_repeat(plain, data, off, w, h, weight, st, use)
         sampling.filter_level_quad(data, off, w, h, st, use, True, 0, 0, border, weight,
                                    general)
         assert got.tobytes() == plain.tobytes() == general.tobytes()

@@ -203,7 +203,7 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
     # two levels of *_MIPMAP_LINEAR in one pass (the same additions in the same order).
     if not two:
         if _repeats(lin, ws, wt, ws_[d1], hs_[d1]):
-            blend_quad_repeat(acc, data, offs[d1], ws_[d1], hs_[d1], st, use, 1.0)
+            blend_quad_repeat(acc, data, offs[d1], ws_[d1], hs_[d1], 1.0, st, use)
         else:
             filter_level_quad(data, offs[d1], ws_[d1], hs_[d1], st, use, lin, ws, wt, border,
                               1.0, acc)
@@ -224,7 +224,7 @@ def sample_quad_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, s
     (:func:`filters_in_lanes`): the same result, compiled without the general filters."""
     d1, d2, f, lin, two = _quad_levels(codes, params, base, q, st, use, lam_b, bias, acc)
     if not two:
-        blend_quad_repeat(acc, data, offs[d1], ws_[d1], hs_[d1], st, use, 1.0)
+        blend_quad_repeat(acc, data, offs[d1], ws_[d1], hs_[d1], 1.0, st, use)
     else:
         _blend_two_levels(data, offs, ws_, hs_, st, use, d1, d2, f, acc)
 

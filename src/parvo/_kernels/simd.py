@@ -33,7 +33,7 @@ def blend_texel(acc, m, data, k, w):
         acc[m, c] = acc[m, c] + w * data[k, c]
 
 
-def blend_quad_repeat(acc, data, off, w, h, st, use, weight):
+def blend_quad_repeat(acc, data, off, w, h, weight, st, use):
     """acc[m] += ``weight`` x the LINEAR sample at st[m] (4, 2) of a level of w x h texels
     starting at row ``off`` of ``data``, for the fragments m of a quad with use[m], when w and
     h are powers of two and both axes repeat: the arithmetic of
@@ -56,8 +56,8 @@ def blend_quad_repeat(acc, data, off, w, h, st, use, weight):
 def blend_quad_repeat2(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use):
     """:func:`blend_quad_repeat` of one level, then of a second: the two levels of a
     *_MIPMAP_LINEAR sample in one pass."""
-    blend_quad_repeat(acc, data, off, w, h, st, use, weight)
-    blend_quad_repeat(acc, data, off2, w2, h2, st, use, weight2)
+    blend_quad_repeat(acc, data, off, w, h, weight, st, use)
+    blend_quad_repeat(acc, data, off2, w2, h2, weight2, st, use)
 
 
 # A quad's four pixels are the lanes: pixel m is (qx + (m & 1), qy + (m >> 1)).
@@ -163,85 +163,73 @@ def _blend_texel(typingctx, acc, m, data, k, w):
     return types.void(acc, m, data, k, w), _blend_codegen(1)
 
 
-def _repeat_codegen(levels):
-    """Code for :func:`blend_quad_repeat` (levels = 1: args acc, data, off, w, h, st, use,
-    weight) or :func:`blend_quad_repeat2` (2: acc, data, off, w, h, weight, off2, w2, h2,
-    weight2, st, use): each fragment's texels of the first level, then of the second, are
-    added to its accumulator in turn, as the calls one after the other would."""
+def _repeat_codegen(context, builder, sig, args):
+    """Code for :func:`blend_quad_repeat` and :func:`blend_quad_repeat2`: args acc, data,
+    (off, w, h, weight) for each level, st, use. Each fragment's texels of the first level,
+    then of the second, are added to its accumulator in turn, as the calls one after the other
+    would."""
+    acc, data, *level_args, st, use = args
+    acc_t, data_t, *level_t, st_t, use_t = sig.args
+    level_args = [level_args[i:i + 4] for i in range(0, len(level_args), 4)]
+    level_t = [level_t[i:i + 4] for i in range(0, len(level_t), 4)]
+    i64x4 = ir.VectorType(_I64, 4)
+    # The fragments' s and t as two vectors, from the 8 float64 of st.
+    st8 = builder.load(_row(context, builder, st_t, st, ir.Constant(_I64, 0), types.int64,
+                            ir.VectorType(ir.DoubleType(), 8)), align=8)
+    undef8 = ir.Constant(ir.VectorType(ir.DoubleType(), 8), ir.Undefined)
+    lanes = [builder.shuffle_vector(st8, undef8, ir.Constant(
+        ir.VectorType(ir.IntType(32), 4), [c, c + 2, c + 4, c + 6])) for c in (0, 1)]
+    # Lanes not sampled may hold anything (a non-finite coordinate): use 0 there.
+    a = context.make_array(use_t)(context, builder, use)
+    used = builder.load(builder.bitcast(a.data, ir.VectorType(ir.IntType(8), 4)
+                                        .as_pointer()), align=1)
+    used = builder.icmp_unsigned("!=", used, ir.Constant(ir.VectorType(ir.IntType(8), 4),
+                                                         [0] * 4))
+    lanes = [builder.select(used, c, ir.Constant(_D4, [0.0] * 4)) for c in lanes]
+    floor = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_D4, [_D4]),
+                                           "llvm.floor.v4f64")
+    cttz = cgutils.get_or_insert_function(
+        builder.module, ir.FunctionType(_I64, [_I64, ir.IntType(1)]), "llvm.cttz.i64")
+    half, one = ir.Constant(_D4, [0.5] * 4), ir.Constant(_D4, [1.0] * 4)
 
-    def codegen(context, builder, sig, args):
-        if levels == 1:
-            acc, data, off, w, h, st, use, weight = args
-            acc_t, data_t, *level_t, st_t, use_t, weight_t = sig.args
-            level_args = [(off, w, h, weight)]
-            level_t = [tuple(level_t) + (weight_t,)]
-        else:
-            acc, data, *rest = args
-            acc_t, data_t, *rest_t = sig.args
-            level_args = [tuple(rest[0:4]), tuple(rest[4:8])]
-            level_t = [tuple(rest_t[0:4]), tuple(rest_t[4:8])]
-            st, use = rest[8], rest[9]
-            st_t, use_t = rest_t[8], rest_t[9]
-        i64x4 = ir.VectorType(_I64, 4)
-        # The fragments' s and t as two vectors, from the 8 float64 of st.
-        st8 = builder.load(_row(context, builder, st_t, st, ir.Constant(_I64, 0), types.int64,
-                                ir.VectorType(ir.DoubleType(), 8)), align=8)
-        undef8 = ir.Constant(ir.VectorType(ir.DoubleType(), 8), ir.Undefined)
-        lanes = [builder.shuffle_vector(st8, undef8, ir.Constant(
-            ir.VectorType(ir.IntType(32), 4), [c, c + 2, c + 4, c + 6])) for c in (0, 1)]
-        # Lanes not sampled may hold anything (a non-finite coordinate): use 0 there.
-        a = context.make_array(use_t)(context, builder, use)
-        used = builder.load(builder.bitcast(a.data, ir.VectorType(ir.IntType(8), 4)
-                                            .as_pointer()), align=1)
-        used = builder.icmp_unsigned("!=", used, ir.Constant(ir.VectorType(ir.IntType(8), 4),
-                                                             [0] * 4))
-        lanes = [builder.select(used, c, ir.Constant(_D4, [0.0] * 4)) for c in lanes]
-        floor = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_D4, [_D4]),
-                                               "llvm.floor.v4f64")
-        cttz = cgutils.get_or_insert_function(
-            builder.module, ir.FunctionType(_I64, [_I64, ir.IntType(1)]), "llvm.cttz.i64")
-        half, one = ir.Constant(_D4, [0.5] * 4), ir.Constant(_D4, [1.0] * 4)
+    def axis(c, n):
+        # _linear_axis(c * n, n, repeat) for a power of two n.
+        c = builder.fsub(builder.fmul(c, builder.sitofp(_splat(builder, n, i64x4), _D4)),
+                         half)
+        f = builder.call(floor, [c])
+        mask = _splat(builder, builder.sub(n, ir.Constant(_I64, 1)), i64x4)
+        i0 = builder.and_(builder.fptosi(f, i64x4), mask)
+        i1 = builder.and_(builder.add(i0, ir.Constant(i64x4, [1] * 4)), mask)
+        return i0, i1, builder.fsub(c, f)
 
-        def axis(c, n):
-            # _linear_axis(c * n, n, repeat) for a power of two n.
-            c = builder.fsub(builder.fmul(c, builder.sitofp(_splat(builder, n, i64x4), _D4)),
-                             half)
-            f = builder.call(floor, [c])
-            mask = _splat(builder, builder.sub(n, ir.Constant(_I64, 1)), i64x4)
-            i0 = builder.and_(builder.fptosi(f, i64x4), mask)
-            i1 = builder.and_(builder.add(i0, ir.Constant(i64x4, [1] * 4)), mask)
-            return i0, i1, builder.fsub(c, f)
-
-        texels, weights = [], []
-        for (off, w, h, weight), types_ in zip(level_args, level_t):
-            off, w, h = (context.cast(builder, v, t, types.int64)
-                         for v, t in zip((off, w, h), types_[:3]))
-            i0, i1, fa = axis(lanes[0], w)
-            j0, j1, fb = axis(lanes[1], h)
-            wv = _f64(context, builder, weight, types_[3])
-            wa0 = builder.fmul(wv, builder.fsub(one, fa))
-            wa1 = builder.fmul(wv, fa)
-            nb = builder.fsub(one, fb)
-            weights += [builder.fmul(wa0, nb), builder.fmul(wa1, nb), builder.fmul(wa0, fb),
-                        builder.fmul(wa1, fb)]
-            # Rows j w as shifts, w being a power of two.
-            shift = _splat(builder, builder.call(cttz, [w, ir.Constant(ir.IntType(1), 1)]),
-                           i64x4)
-            offv = _splat(builder, off, i64x4)
-            r0 = builder.add(offv, builder.shl(j0, shift))
-            r1 = builder.add(offv, builder.shl(j1, shift))
-            texels += [builder.add(r0, i0), builder.add(r0, i1), builder.add(r1, i0),
-                       builder.add(r1, i1)]
-        for m in range(4):
-            lane = ir.Constant(ir.IntType(32), m)
-            with builder.if_then(builder.extract_element(used, lane)):
-                ks = [builder.extract_element(k, lane) for k in texels]
-                ws = [_splat(builder, builder.extract_element(x, lane), _D4) for x in weights]
-                _blend(context, builder, acc_t, acc, ir.Constant(_I64, m), types.int64, data_t,
-                       data, ks, ws)
-        return context.get_dummy_value()
-
-    return codegen
+    texels, weights = [], []
+    for (off, w, h, weight), types_ in zip(level_args, level_t):
+        off, w, h = (context.cast(builder, v, t, types.int64)
+                     for v, t in zip((off, w, h), types_[:3]))
+        i0, i1, fa = axis(lanes[0], w)
+        j0, j1, fb = axis(lanes[1], h)
+        wv = _f64(context, builder, weight, types_[3])
+        wa0 = builder.fmul(wv, builder.fsub(one, fa))
+        wa1 = builder.fmul(wv, fa)
+        nb = builder.fsub(one, fb)
+        weights += [builder.fmul(wa0, nb), builder.fmul(wa1, nb), builder.fmul(wa0, fb),
+                    builder.fmul(wa1, fb)]
+        # Rows j w as shifts, w being a power of two.
+        shift = _splat(builder, builder.call(cttz, [w, ir.Constant(ir.IntType(1), 1)]),
+                       i64x4)
+        offv = _splat(builder, off, i64x4)
+        r0 = builder.add(offv, builder.shl(j0, shift))
+        r1 = builder.add(offv, builder.shl(j1, shift))
+        texels += [builder.add(r0, i0), builder.add(r0, i1), builder.add(r1, i0),
+                   builder.add(r1, i1)]
+    for m in range(4):
+        lane = ir.Constant(ir.IntType(32), m)
+        with builder.if_then(builder.extract_element(used, lane)):
+            ks = [builder.extract_element(k, lane) for k in texels]
+            ws = [_splat(builder, builder.extract_element(x, lane), _D4) for x in weights]
+            _blend(context, builder, acc_t, acc, ir.Constant(_I64, m), types.int64, data_t,
+                   data, ks, ws)
+    return context.get_dummy_value()
 
 
 def _repeat_arrays(acc, data, st, use):
@@ -251,10 +239,10 @@ def _repeat_arrays(acc, data, st, use):
 
 
 @intrinsic
-def _blend_quad_repeat(typingctx, acc, data, off, w, h, st, use, weight):
+def _blend_quad_repeat(typingctx, acc, data, off, w, h, weight, st, use):
     if not _repeat_arrays(acc, data, st, use):
         return None
-    return types.void(acc, data, off, w, h, st, use, weight), _repeat_codegen(1)
+    return types.void(acc, data, off, w, h, weight, st, use), _repeat_codegen
 
 
 @intrinsic
@@ -263,7 +251,7 @@ def _blend_quad_repeat2(typingctx, acc, data, off, w, h, weight, off2, w2, h2, w
     if not _repeat_arrays(acc, data, st, use):
         return None
     sig = types.void(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use)
-    return sig, _repeat_codegen(2)
+    return sig, _repeat_codegen
 
 
 @intrinsic
@@ -371,9 +359,9 @@ def _blend_texel_overload(acc, m, data, k, w):
 
 
 @overload(blend_quad_repeat, inline="always")
-def _blend_quad_repeat_overload(acc, data, off, w, h, st, use, weight):
-    def impl(acc, data, off, w, h, st, use, weight):
-        _blend_quad_repeat(acc, data, off, w, h, st, use, weight)
+def _blend_quad_repeat_overload(acc, data, off, w, h, weight, st, use):
+    def impl(acc, data, off, w, h, weight, st, use):
+        _blend_quad_repeat(acc, data, off, w, h, weight, st, use)
 
     return impl
 
