@@ -103,6 +103,85 @@ def test_clear_rejects_bad_depth(depth):
         parvo.Framebuffer(2, 2).clear(depth=depth)
 
 
+def test_a_clear_is_kept_until_read_and_a_later_clear_replaces_it():
+    fb = parvo.Framebuffer(3, 2)
+    fb.clear((1, 0, 0, 1), 0.3).clear((0, 1, 0), None)
+    assert (fb.color == (0, 1, 0, 1)).all() and (fb.depth == np.float32(0.3)).all()
+    fb.color[0, 0] = 0.5  # writes through what it reads
+    fb.clear(None, 0.9)
+    assert (fb.color[0, 0] == 0.5).all() and (fb.color[1] == (0, 1, 0, 1)).all()
+    fb.depth = 0.25  # assigning writes every pixel, replacing a clear
+    fb.clear((0, 0, 1, 1), None)
+    fb.color = (0.5, 0.5, 0.5, 1.0)
+    assert (fb.color == (0.5, 0.5, 0.5, 1)).all() and (fb.depth == 0.25).all()
+
+
+def test_a_bad_depth_leaves_the_colour_clear_undone():
+    fb = parvo.Framebuffer(2, 2).clear((0.5, 0.5, 0.5, 0.5))
+    with pytest.raises(parvo.ShapeError, match="clear depth"):
+        fb.clear((1, 1, 1, 1), np.nan)
+    assert (fb.color == 0.5).all() and (fb.depth == 1).all()
+
+
+def _scene_draws():
+    """Draws of built-in programs (compiled stages) and a NumPy shader over part of the
+    window, each with the state it is drawn with."""
+    from parvo import transforms as T
+    from parvo.scene import uv_sphere
+    from parvo.shading import AmbientLight, Material, PointLight, programs, uniforms
+
+    view = T.look_at((0.0, 0.5, 3.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    u = uniforms(view, T.perspective(50.0, 1.4, 0.1, 10.0), T.identity(),
+                 [PointLight(position=(2.0, 3.0, 4.0)), AmbientLight(intensity=0.2)],
+                 Material(base_color=(0.8, 0.3, 0.2)))
+    mesh = uv_sphere(16, 8)
+    plain = parvo.Program(programs.phong.vertex, programs.phong.fragment,
+                          programs.phong.qualifiers)
+    return [(programs.phong, mesh, u, dict(depth_test="less", cull_face="back")),
+            (programs.toon, mesh, u, dict(depth_test="less", color_mask=(True, False, True,
+                                                                          False))),
+            (programs.unlit, mesh, u, dict(depth_test=None)),
+            (plain, mesh, u, dict(depth_test="greater", cull_face="front"))]
+
+
+@pytest.mark.parametrize("draw", range(4), ids=["phong", "toon, colour mask", "unlit, no depth",
+                                                "numpy shader"])
+def test_a_draw_after_a_clear_gives_the_same_buffers_as_after_it_was_written(draw):
+    # The first draw after a clear writes the clear as it goes (depth by tiles; colour where a
+    # compiled stage covers nothing): the same pixels as a clear written before it.
+    program, mesh, u, state = _scene_draws()[draw]
+    out = []
+    for read_first in (True, False):
+        fb = parvo.Framebuffer(70, 50).clear((0.1, 0.2, 0.3, 0.4), 0.2 if draw == 3 else 0.99)
+        if read_first:
+            fb.color, fb.depth
+        stats = parvo.draw(fb, program, mesh.attributes, mesh.indices, u, **state)
+        assert 0 < stats.fragments < 70 * 50
+        out.append((fb.color.copy(), fb.depth.copy()))
+    np.testing.assert_array_equal(out[0][0], out[1][0])
+    np.testing.assert_array_equal(out[0][1], out[1][1])
+    assert (out[1][0][0, 0] == np.float32([0.1, 0.2, 0.3, 0.4])).all()
+
+
+def test_the_clear_is_written_by_a_compiled_stage_that_writes_every_channel():
+    program, mesh, u, state = _scene_draws()[0]
+    fb = parvo.Framebuffer(40, 30).clear((0.1, 0.2, 0.3, 0.4), 0.99)
+    parvo.draw(fb, program, mesh.attributes, mesh.indices, u, **state)
+    assert fb._clear_color is None and fb._clear_depth is None  # nothing left to write
+    assert (fb._color[0, 0] == np.float32([0.1, 0.2, 0.3, 0.4])).all()
+
+
+def test_a_failing_shader_after_a_clear_leaves_the_clear():
+    def broken(f, u):
+        raise RuntimeError("shader bug")
+
+    program = parvo.Program(lambda v, u: {"gl_Position": v.p}, broken)
+    fb = parvo.Framebuffer(8, 6).clear((0.1, 0.2, 0.3, 0.4), 0.5)
+    with pytest.raises(RuntimeError, match="shader bug"):
+        parvo.draw(fb, program, {"p": bottom_half_quad(-0.5)}, depth_test="less")
+    assert (fb.color == np.float32([0.1, 0.2, 0.3, 0.4])).all() and (fb.depth == 0.5).all()
+
+
 # --- readback -----------------------------------------------------------------------------------
 
 def test_to_array_rounds_to_nearest_uint8():

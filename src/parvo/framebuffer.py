@@ -38,13 +38,77 @@ class Framebuffer:
         Window-oriented (row 0 is the bottom row), values in [0, 1].
     depth : (height, width) float32
         Window-oriented depth, cleared to 1.0.
+
+    A clear is written when a buffer is next read or drawn into, and the opaque draw that
+    follows it can write it as it goes, as a tiled GPU clears each tile in its own memory: a
+    draw's visibility pass sets each tile's depth first, and a built-in program's compiled
+    stage writes the clear colour where the draw covers nothing. Reading ``color`` or
+    ``depth`` always gives the cleared values.
     """
 
     def __init__(self, width, height):
         self.width = _check_size("width", width)
         self.height = _check_size("height", height)
-        self.color = np.zeros((self.height, self.width, 4), np.float32)
-        self.depth = np.ones((self.height, self.width), np.float32)
+        self._color = np.zeros((self.height, self.width, 4), np.float32)
+        self._depth = np.ones((self.height, self.width), np.float32)
+        self._clear_color = None  # (4,) float32: a clear not yet written
+        self._clear_depth = None  # float: likewise
+
+    @property
+    def color(self):
+        self.write_clear()
+        return self._color
+
+    @color.setter
+    def color(self, value):
+        self._clear_color = None
+        self._color[...] = value
+
+    @property
+    def depth(self):
+        if self._clear_depth is not None:
+            self._depth.fill(self._clear_depth)
+            self._clear_depth = None
+        return self._depth
+
+    def write_clear(self):
+        """Write the clear colour, if a clear has not yet been written to the colour buffer
+        (reading ``color`` does it too)."""
+        if self._clear_color is not None:
+            from ._kernels.ops import fill_color
+
+            fill_color(self._color, self._clear_color)
+            self._clear_color = None
+
+    @depth.setter
+    def depth(self, value):
+        self._clear_depth = None
+        self._depth[...] = value
+
+    def take_color_clear(self):
+        """The colour buffer and the clear colour (4,) float32 not yet written to it (None if
+        there is none), which the caller then writes to every pixel it does not draw."""
+        value, self._clear_color = self._clear_color, None
+        return self._color, value
+
+    def take_depth_clear(self):
+        """The depth buffer and the clear depth not yet written to it (NaN if there is none),
+        which the caller then writes to every pixel before its depth test."""
+        value, self._clear_depth = self._clear_depth, None
+        return self._depth, np.nan if value is None else value
+
+    def depth_state(self):
+        """What :meth:`restore_depth` needs to put the depth buffer back as it is now."""
+        if self._clear_depth is not None:
+            return self._clear_depth
+        return self._depth.copy()
+
+    def restore_depth(self, saved):
+        """Put back the depth buffer that :meth:`depth_state` saved."""
+        if isinstance(saved, float):
+            self._clear_depth = saved
+        else:
+            self.depth = saved
 
     @property
     def size(self):
@@ -56,21 +120,30 @@ class Framebuffer:
 
         Colour is 3 or 4 numbers (alpha 1 if 3), clamped to [0, 1]; depth is clamped to [0, 1].
         """
-        if color is not None:
-            c = np.asarray(color, np.float64).ravel()
-            if c.size == 3:
-                c = np.append(c, 1.0)
-            if c.size != 4 or not np.all(np.isfinite(c)):
-                raise ShapeError(f"clear color must be 3 or 4 finite numbers, got {color!r}")
-            from ._kernels.ops import fill_color
-
-            fill_color(self.color, np.clip(c, 0.0, 1.0).astype(np.float32))
-        if depth is not None:
-            d = float(depth)
-            if not np.isfinite(d):
-                raise ShapeError(f"clear depth must be a finite number, got {depth!r}")
-            self.depth.fill(min(max(d, 0.0), 1.0))
+        # Both checked before either changes: a bad value leaves the buffers as they were.
+        c = None if color is None else self._check_color(color)
+        d = None if depth is None else self._check_depth(depth)
+        if c is not None:
+            self._clear_color = c
+        if d is not None:
+            self._clear_depth = d
         return self
+
+    @staticmethod
+    def _check_color(color):
+        c = np.asarray(color, np.float64).ravel()
+        if c.size == 3:
+            c = np.append(c, 1.0)
+        if c.size != 4 or not np.all(np.isfinite(c)):
+            raise ShapeError(f"clear color must be 3 or 4 finite numbers, got {color!r}")
+        return np.clip(c, 0.0, 1.0).astype(np.float32)
+
+    @staticmethod
+    def _check_depth(depth):
+        d = float(depth)
+        if not np.isfinite(d):
+            raise ShapeError(f"clear depth must be a finite number, got {depth!r}")
+        return min(max(d, 0.0), 1.0)
 
     def to_array(self, dtype="uint8"):
         """The colour buffer as an image, top row first.

@@ -126,25 +126,26 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
         # result as the shaders below, in one pass over the visibility buffer.
         stage = program.compiled(u, vout.layout) if program.compiled is not None else None
         if stage is not None:
-            vis = resolve_visibility(setup, framebuffer.depth, state)
+            vis = resolve_visibility(setup, framebuffer, state)
             stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state)
             stats.path = "visibility"
             return stats
-        saved_depth = framebuffer.depth.copy()
-        vis = resolve_visibility(setup, framebuffer.depth, state)
+        saved_depth = framebuffer.depth_state()
+        vis = resolve_visibility(setup, framebuffer, state)
         quads = visible_quads(vis, setup)
+        framebuffer.write_clear()  # before shaders write from several threads
         try:
             complete = _shade_visible(ctx, quads, framebuffer, state)
         except BaseException:
             # The shader failed: leave the framebuffer as it was (its colours are back).
-            framebuffer.depth[...] = saved_depth
+            framebuffer.restore_depth(saved_depth)
             raise
         if complete:
             stats.path = "visibility"
             _count(stats, quads, None)
             return stats
         # The shader discards: visibility depends on it, so draw in primitive order.
-        framebuffer.depth[...] = saved_depth
+        framebuffer.restore_depth(saved_depth)
 
     quads = rasterize(setup)
     F = 4 * len(quads)

@@ -151,16 +151,18 @@ class _Spare:
         self.busy = False
 
 
-def resolve_visibility(setup, depth, state):
+def resolve_visibility(setup, framebuffer, state):
     """The winning triangle of each pixel for an opaque draw.
 
-    Updates ``depth`` (H, W) float32 in place (when the depth test is on and the mask allows)
-    and returns ``vis`` (H, W) int32: the triangle seen at each pixel, -1 where none.
+    Updates the framebuffer's depth (H, W) float32 in place (when the depth test is on and
+    the mask allows; a clear not yet written is written first, tile by tile) and returns
+    ``vis`` (H, W) int32: the triangle seen at each pixel, -1 where none.
     """
+    depth, clear = framebuffer.take_depth_clear()
     vis = np.empty(depth.shape, np.int32)  # every pixel written by the kernel's tiles
     s = setup
     _k.resolve_visibility(s.X, s.Y, s.Z, s.area, s.bias, s.bary, s.bbox, s.start, s.tris,
-                          s.ntx, depth, vis, state.depth_func, state.depth_mask)
+                          s.ntx, depth, vis, state.depth_func, state.depth_mask, clear)
     return vis
 
 

@@ -285,26 +285,27 @@ def depth_passes(func, z, stored):
 
 @njit(cache=True, parallel=True, nogil=True)
 def resolve_visibility(X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth, vis,
-                       depth_func, depth_mask):
+                       depth_func, depth_mask, clear_depth):
     """Opaque draws: the winning triangle of every pixel, in primitive order.
 
     For each covered pixel centre, in primitive order, the depth test (func < 0: disabled,
     every fragment passes) decides whether the triangle replaces the pixel's winner in ``vis``
     (H, W) int32, which each tile first sets to -1 (no triangle) where it covers it; ``depth``
     (H, W) float32 is updated when ``depth_mask``. This is exactly the outcome of GL's
-    per-fragment operations when nothing blends or discards.
+    per-fragment operations when nothing blends or discards. Unless ``clear_depth`` is NaN,
+    each tile first sets its pixels' depth to it: a clear not yet written (glClear).
     """
     ntiles = start.shape[0] - 1
     # Tiles dealt to LANES lanes in turn: each thread gets tiles from the whole image.
     for lane in prange(LANES):
         for tile in range(lane, ntiles, LANES):
             _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
-                          depth_func, depth_mask)
+                          depth_func, depth_mask, clear_depth)
 
 
 @njit(cache=True, _nrt=False)
 def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis, depth_func,
-                  depth_mask):
+                  depth_mask, clear_depth):
     """resolve_visibility for one tile (no reference counting: it allocates nothing)."""
     tx0 = (tile % ntx) * TILE
     ty0 = (tile // ntx) * TILE
@@ -312,6 +313,11 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
     for y in range(ty0, min(ty0 + TILE, H)):
         for x in range(tx0, min(tx0 + TILE, W)):
             vis[y, x] = -1
+    if not np.isnan(clear_depth):
+        z = np.float32(clear_depth)
+        for y in range(ty0, min(ty0 + TILE, H)):
+            for x in range(tx0, min(tx0 + TILE, W)):
+                depth[y, x] = z
     for j in range(start[tile], start[tile + 1]):
         t = tris[j]
         x0, x1, y0, y1 = _tile_span(bbox, t, tx0, ty0)

@@ -64,7 +64,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
                   base_color, specular, emission, ambient, kind, position, to_light,
                   spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
                   phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
-                  counts):
+                  clear, counts):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
     ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
@@ -75,8 +75,10 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
     specular_light, back_diffuse_light, back_specular_light (those the program does not read
     are ignored); ``flat``: the light varyings are flat (the provoking vertex ``prov[t]``).
     The base colour is the texture ``tdata...`` when ``textured``, else ``base_color`` (4,);
-    ``specular``, ``emission`` (3,) constants; ``shininess`` (1,). ``counts`` (LANES, 2) gets
-    the quads and fragments shaded.
+    ``specular``, ``emission`` (3,) constants; ``shininess`` (1,). ``clear`` (4,) float32,
+    unless empty, is written to every pixel the draw does not cover (a clear not yet written,
+    with every channel of ``cmask`` on). ``counts`` (LANES, 2) gets the quads and fragments
+    shaded.
 
     Does lanes lane0, lane0 + step, ... of the LANES: call it from ``step`` threads with
     lane0 = 0 .. step - 1 (it releases the GIL) to use them all. A Python thread pool rather
@@ -107,6 +109,8 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
         # Bands lane, lane + LANES, ... of BAND rows of 2x2 blocks.
         for band in range(lane, (nby + BAND - 1) // BAND, LANES):
             for by in range(band * BAND, min(nby, (band + 1) * BAND)):
+                if len(clear):
+                    _clear_row(by, vis, clear, color)
                 q, count = _gather_row(program, sampler, by, vis, IW, vid, prov, bary, front,
                                        var, cols, flat, textured, tdata, toffs, tws, ths,
                                        tlevels, tcodes, tparams, tborder, base_color, two_sided,
@@ -119,6 +123,17 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
                             cool, warm, gooch, specular, emission, color, cmask)
         counts[lane, 0] = nq
         counts[lane, 1] = nf
+
+
+@njit(cache=True, _nrt=False)
+def _clear_row(by, vis, clear, color):
+    """The clear colour at the pixels of row ``by`` of 2x2 blocks that show no triangle."""
+    H, W = vis.shape
+    r, g, b, a = clear[0], clear[1], clear[2], clear[3]
+    for y in range(2 * by, min(2 * by + 2, H)):
+        for x in range(W):
+            if vis[y, x] < 0:
+                color[y, x, 0], color[y, x, 1], color[y, x, 2], color[y, x, 3] = r, g, b, a
 
 
 @njit(cache=True, error_model="numpy")

@@ -27,6 +27,7 @@ __all__ = ["phong_visible", "faceted_visible", "gouraud_visible", "toon_visible"
 _NO_TEXTURE = (np.zeros((1, 4), np.float32), np.zeros(1, np.int64), np.ones(1, np.int64),
                np.ones(1, np.int64), np.zeros(2, np.int64), np.zeros(4, np.int32),
                np.zeros(4, np.float64), np.zeros(4, np.float32))
+_NO_CLEAR = np.zeros(0, np.float32)  # shade_visible's clear colour when there is none
 
 
 #: The light the vertex processor passes to gouraud's and flat's fragment shader.
@@ -95,11 +96,19 @@ def _stage(program, u, layout):
 
     def stage(framebuffer, vis, setup, clipped, state):
         counts = np.zeros((LANES, 2), np.int64)
+        # A clear not yet written is written here, where the draw covers nothing, when
+        # every channel is written (else before the draw).
+        if all(state.color_mask):
+            color, clear = framebuffer.take_color_clear()
+        else:
+            color, clear = framebuffer.color, None
+        if clear is None:
+            clear = _NO_CLEAR
 
         def lanes(lane0, step):
             shade_visible(lane0, step, program, kernel, sampler, vis, setup.IW, setup.vid,
                           setup.prov, setup.bary, setup.front, clipped.varyings, *args,
-                          framebuffer.color, state.color_mask, counts)
+                          color, state.color_mask, clear, counts)
 
         threads = pool_threads()
         if threads == 1:
