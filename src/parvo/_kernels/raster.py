@@ -310,14 +310,19 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
     tx0 = (tile % ntx) * TILE
     ty0 = (tile // ntx) * TILE
     H, W = vis.shape
+    # Row by row, with unsigned indices: contiguous vector stores (2D indices with
+    # wraparound checks compile to scatters).
+    n = np.uint64(min(TILE, W - tx0))
+    clear = not np.isnan(clear_depth)
+    z = np.float32(clear_depth)
     for y in range(ty0, min(ty0 + TILE, H)):
-        for x in range(tx0, min(tx0 + TILE, W)):
-            vis[y, x] = -1
-    if not np.isnan(clear_depth):
-        z = np.float32(clear_depth)
-        for y in range(ty0, min(ty0 + TILE, H)):
-            for x in range(tx0, min(tx0 + TILE, W)):
-                depth[y, x] = z
+        vrow = vis[y]
+        for i in range(n):
+            vrow[np.uint64(tx0) + i] = -1
+        if clear:
+            drow = depth[y]
+            for i in range(n):
+                drow[np.uint64(tx0) + i] = z
     for j in range(start[tile], start[tile + 1]):
         t = tris[j]
         x0, x1, y0, y1 = _tile_span(bbox, t, tx0, ty0)

@@ -76,8 +76,8 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
     are ignored); ``flat``: the light varyings are flat (the provoking vertex ``prov[t]``).
     The base colour is the texture ``tdata...`` when ``textured``, else ``base_color`` (4,);
     ``specular``, ``emission`` (3,) constants; ``shininess`` (1,). ``clear`` (4,) float32,
-    unless empty, is written to every pixel the draw does not cover (a clear not yet written,
-    with every channel of ``cmask`` on). ``counts`` (LANES, 2) gets the quads and fragments
+    unless empty, is written to every pixel of a row just before its fragments are (a clear
+    not yet written; every channel of ``cmask`` must be on). ``counts`` (LANES, 2) gets the quads and fragments
     shaded.
 
     Does lanes lane0, lane0 + step, ... of the LANES: call it from ``step`` threads with
@@ -110,7 +110,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
         for band in range(lane, (nby + BAND - 1) // BAND, LANES):
             for by in range(band * BAND, min(nby, (band + 1) * BAND)):
                 if len(clear):
-                    _clear_row(by, vis, clear, color)
+                    _clear_row(by, clear, color)
                 q, count = _gather_row(program, sampler, by, vis, IW, vid, prov, bary, front,
                                        var, cols, flat, textured, tdata, toffs, tws, ths,
                                        tlevels, tcodes, tparams, tborder, base_color, two_sided,
@@ -125,15 +125,17 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
         counts[lane, 1] = nf
 
 
-@njit(cache=True, _nrt=False)
-def _clear_row(by, vis, clear, color):
-    """The clear colour at the pixels of row ``by`` of 2x2 blocks that show no triangle."""
-    H, W = vis.shape
+@njit(cache=True)
+def _clear_row(by, clear, color):
+    """The clear colour at every pixel of row ``by`` of 2x2 blocks, just before the row's
+    fragments are written over it (while its pixels are in the cache)."""
+    H, W = color.shape[0], color.shape[1]
     r, g, b, a = clear[0], clear[1], clear[2], clear[3]
     for y in range(2 * by, min(2 * by + 2, H)):
-        for x in range(W):
-            if vis[y, x] < 0:
-                color[y, x, 0], color[y, x, 1], color[y, x, 2], color[y, x, 3] = r, g, b, a
+        row = color[y].ravel()  # one flat loop, which vectorizes
+        for x in range(np.uint64(W)):  # unsigned: no wraparound checks
+            i = np.uint64(4) * x
+            row[i], row[i + 1], row[i + 2], row[i + 3] = r, g, b, a
 
 
 @njit(cache=True, error_model="numpy")
