@@ -182,6 +182,49 @@ def test_a_failing_shader_after_a_clear_leaves_the_clear():
     assert (fb.color == np.float32([0.1, 0.2, 0.3, 0.4])).all() and (fb.depth == 0.5).all()
 
 
+def test_a_shader_failing_after_writing_leaves_the_clear():
+    # The first chunk is written before the second raises.
+    calls = []
+
+    def fails_later(f, u):
+        calls.append(len(f))
+        if len(calls) == 2:
+            raise RuntimeError("second chunk")
+        return np.ones((len(f), 4), np.float32)
+
+    full = np.array([[-1, -1, -0.5, 1], [3, -1, -0.5, 1], [-1, 3, -0.5, 1]], np.float32)
+    program = parvo.Program(lambda v, u: {"gl_Position": v.p}, fails_later)
+    fb = parvo.Framebuffer(256, 200).clear((0.1, 0.2, 0.3, 0.4), 0.5)
+    threads = parvo.get_num_threads()
+    parvo.set_num_threads(1)  # chunks in order
+    try:
+        with pytest.raises(RuntimeError, match="second chunk"):
+            parvo.draw(fb, program, {"p": full}, depth_test="less")
+    finally:
+        parvo.set_num_threads(threads)
+    assert len(calls) == 2
+    assert (fb.color == np.float32([0.1, 0.2, 0.3, 0.4])).all() and (fb.depth == 0.5).all()
+
+
+def test_a_discarding_shader_after_a_clear_gives_the_same_buffers():
+    def holes(f, u):
+        x = f.frag_coord[:, 0].astype(int)
+        f.discard(x % 3 == 0)
+        return np.broadcast_to(np.float32([0.9, 0.5, 0.1, 1.0]), (len(f), 4)).copy()
+
+    program = parvo.Program(lambda v, u: {"gl_Position": v.p}, holes)
+    out = []
+    for read_first in (True, False):
+        fb = parvo.Framebuffer(40, 30).clear((0.1, 0.2, 0.3, 0.4), 0.5)
+        if read_first:
+            fb.color, fb.depth
+        stats = parvo.draw(fb, program, {"p": bottom_half_quad(-0.5)}, depth_test="less")
+        assert stats.path == "ordered" and stats.discarded > 0
+        out.append((fb.color.copy(), fb.depth.copy()))
+    np.testing.assert_array_equal(out[0][0], out[1][0])
+    np.testing.assert_array_equal(out[0][1], out[1][1])
+
+
 # --- readback -----------------------------------------------------------------------------------
 
 def test_to_array_rounds_to_nearest_uint8():

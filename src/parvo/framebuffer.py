@@ -91,6 +91,11 @@ class Framebuffer:
         value, self._clear_color = self._clear_color, None
         return self._color, value
 
+    def return_color_clear(self, value):
+        """Keep the clear colour that :meth:`take_color_clear` gave, unwritten again: reading
+        the colour buffer then writes it over every pixel."""
+        self._clear_color = value
+
     def take_depth_clear(self):
         """The depth buffer and the clear depth not yet written to it (NaN if there is none),
         which the caller then writes to every pixel before its depth test."""

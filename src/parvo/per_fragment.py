@@ -12,7 +12,7 @@ import numpy as np
 
 from ._kernels import ops as _k
 
-__all__ = ["write_visible", "apply_fragment_ops"]
+__all__ = ["write_visible", "clear_uncovered", "apply_fragment_ops"]
 
 
 def write_visible(framebuffer, quads, q0, q1, rgba, state, old=None, clamp=True):
@@ -25,6 +25,12 @@ def write_visible(framebuffer, quads, q0, q1, rgba, state, old=None, clamp=True)
     keep = old if old is not None else np.empty((0, 4), np.float32)
     _k.write_visible(framebuffer.color, quads.qx, quads.qy, quads.mask, q0, q1, rgba, keep,
                      state.color_mask, clamp)
+
+
+def clear_uncovered(framebuffer, vis, value):
+    """The clear colour ``value`` (4,) float32 at the pixels where ``vis`` (H, W) shows no
+    triangle: a clear not yet written, after an opaque draw that wrote every channel."""
+    _k.fill_uncovered(framebuffer.color, vis, value)
 
 
 def apply_fragment_ops(framebuffer, quads, q0, q1, rgba, discarded, frag_z, state):

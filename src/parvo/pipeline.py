@@ -19,7 +19,7 @@ from .fragment import BUILTINS, Fragments, run_fragment_shader
 from .framebuffer import Framebuffer
 from .interpolation import interpolate
 from .jit import fragment_inputs, uniform_inputs
-from .per_fragment import apply_fragment_ops, write_visible
+from .per_fragment import apply_fragment_ops, clear_uncovered, write_visible
 from .program import Inputs, Program
 from .rasterization import (covered_fragments, rasterize, resolve_visibility, setup_triangles,
                             visible_quads)
@@ -133,18 +133,29 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
         saved_depth = framebuffer.depth_state()
         vis = resolve_visibility(setup, framebuffer, state)
         quads = visible_quads(vis, setup)
-        framebuffer.write_clear()  # before shaders write from several threads
+        # A clear not yet written, when the draw writes every channel, is written after it,
+        # where it covers nothing (and kept unwritten again if it fails): no colours to save.
+        clear = None
+        if all(state.color_mask):
+            clear = framebuffer.take_color_clear()[1]
+        framebuffer.write_clear()  # else before shaders write from several threads
         try:
-            complete = _shade_visible(ctx, quads, framebuffer, state)
+            complete = _shade_visible(ctx, quads, framebuffer, state, save=clear is None)
         except BaseException:
             # The shader failed: leave the framebuffer as it was (its colours are back).
+            if clear is not None:
+                framebuffer.return_color_clear(clear)
             framebuffer.restore_depth(saved_depth)
             raise
         if complete:
+            if clear is not None:
+                clear_uncovered(framebuffer, vis, clear)
             stats.path = "visibility"
             _count(stats, quads, None)
             return stats
         # The shader discards: visibility depends on it, so draw in primitive order.
+        if clear is not None:
+            framebuffer.return_color_clear(clear)
         framebuffer.restore_depth(saved_depth)
 
     quads = rasterize(setup)
@@ -165,10 +176,11 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     return stats
 
 
-def _shade_visible(ctx, quads, framebuffer, state):
+def _shade_visible(ctx, quads, framebuffer, state, save=True):
     """Shade the visible quads and write their covered pixels, chunk by chunk as each is
     shaded. Returns False, with the colours as they were, if the shader discarded a covered
     fragment (visibility then depends on the shader); a shader error puts them back too.
+    Without ``save``, the colours replaced are not kept, nor put back: the caller does it.
     """
     written = []  # (q0, q1, the colours each chunk replaced)
     discards = []
@@ -177,6 +189,9 @@ def _shade_visible(ctx, quads, framebuffer, state):
     def write(q0, q1, out, discarded, coord):
         if discarded.any() and (discarded & covered[4 * q0 : 4 * q1]).any():
             discards.append(q0)
+            return
+        if not save:
+            write_visible(framebuffer, quads, q0, q1, out, state)
             return
         old = np.empty(out.shape, np.float32)
         write_visible(framebuffer, quads, q0, q1, out, state, old)

@@ -167,6 +167,19 @@ def to_unorm8(color, out):
 
 
 @njit(cache=True, parallel=True, nogil=True)
+def fill_uncovered(color, vis, value):
+    """color[y, x] = value (4,) where vis[y, x] < 0: a clear not yet written, at the pixels
+    an opaque draw covered none of."""
+    H, W = vis.shape
+    r, g, b, a = value[0], value[1], value[2], value[3]
+    for y in prange(H):
+        vrow, crow = vis[y], color[y]
+        for x in range(np.uint64(W)):  # unsigned: no wraparound checks
+            if vrow[x] < 0:
+                crow[x, 0], crow[x, 1], crow[x, 2], crow[x, 3] = r, g, b, a
+
+
+@njit(cache=True, parallel=True, nogil=True)
 def fill_color(color, value):
     """color[y, x] = value (4,) at every pixel (glClear of the colour buffer)."""
     H, W = color.shape[0], color.shape[1]
