@@ -462,3 +462,22 @@ def _setup_reuse():
     for name in ("X", "Y", "Z", "IW", "vid", "area", "bias", "front", "bbox", "bary", "src",
                  "prov", "start", "tris"):
         assert np.array_equal(getattr(third, name), getattr(fresh, name)), name
+
+
+def test_quad_primitives_is_the_repeat_of_each_quads_triangle():
+    from types import SimpleNamespace
+
+    from parvo.rasterization import Quads, quad_primitives
+
+    rng = np.random.default_rng(3)
+    T, Q = 50, 300
+    setup = SimpleNamespace(front=rng.random(T) < 0.5, src=rng.integers(0, 40, T))
+    source = rng.integers(0, 1000, 40)
+    quads = Quads(rng.integers(0, T, Q), np.zeros(Q, np.int32), np.zeros(Q, np.int32),
+                  np.full(Q, 15, np.uint8))
+    for q0, q1 in ((0, Q), (17, 230), (5, 5)):
+        front, ids = quad_primitives(setup, quads, q0, q1, source)
+        tri = quads.tri[q0:q1]
+        np.testing.assert_array_equal(front, np.repeat(setup.front[tri], 4))
+        np.testing.assert_array_equal(ids, np.repeat(source[setup.src[tri]], 4))
+        assert ids.dtype == source.dtype and front.dtype == np.bool_

@@ -21,8 +21,8 @@ from .interpolation import interpolate
 from .jit import fragment_inputs, uniform_inputs
 from .per_fragment import apply_fragment_ops, clear_uncovered, write_visible
 from .program import Inputs, Program
-from .rasterization import (covered_fragments, rasterize, resolve_visibility, setup_triangles,
-                            visible_quads)
+from .rasterization import (covered_fragments, quad_primitives, rasterize, resolve_visibility,
+                            setup_triangles, visible_quads)
 from .state import make_state
 from .vertex import check_attributes, run_vertex_shader
 
@@ -340,13 +340,13 @@ def _shade(ctx, quads, covered, emit, stop=None):
         q1 = min(q0 + CHUNK_QUADS, len(quads))
         values, coord = interpolate(setup, quads, q0, q1, clipped.varyings, layout,
                                     serial=threads > 1)
-        tri = quads.tri[q0:q1]
+        front, ids = quad_primitives(setup, quads, q0, q1, clipped.source)
         frags = (fragment_inputs if program.jit else Fragments)(
             values,
             frag_coord=coord,
-            front_facing=np.repeat(setup.front[tri], 4),
+            front_facing=front,
             helper=helper_all[4 * q0 : 4 * q1],
-            primitive_id=np.repeat(clipped.source[setup.src[tri]], 4),
+            primitive_id=ids,
         )
         out, discarded = run_fragment_shader(program, frags, u)
         emit(q0, q1, out, discarded, coord)

@@ -173,6 +173,15 @@ def covered_fragments(quads):
     return out
 
 
+def quad_primitives(setup, quads, q0, q1, source):
+    """For the fragments of quads [q0, q1): front_facing (F,) bool and primitive_id (F,), the
+    input primitive ``source[setup.src[t]]`` of each fragment's triangle t."""
+    F = 4 * (q1 - q0)
+    front, ids = np.empty(F, np.bool_), np.empty(F, source.dtype)
+    _k.quad_primitives(quads.tri, q0, q1, setup.front, setup.src, source, front, ids)
+    return front, ids
+
+
 def visible_quads(vis, setup):
     """Quads of a visibility buffer: one per (2x2 block, triangle seen in it)."""
     return Quads(*_k.visible_quads(vis, setup.ntx, setup.nty))

@@ -255,6 +255,18 @@ def quad_mask(ids, k):
 
 
 @njit(cache=True, nogil=True)
+def quad_primitives(tri, q0, q1, front, src, source, out_front, out_id):
+    """Per fragment of quads [q0, q1): whether its triangle faces front (``front`` (T,)) and
+    the input primitive it comes from (``source[src[t]]``), into out_front, out_id (F,)."""
+    for i in range(q1 - q0):
+        t = tri[q0 + i]
+        f, p = front[t], source[src[t]]
+        for k in range(4):
+            out_front[4 * i + k] = f
+            out_id[4 * i + k] = p
+
+
+@njit(cache=True, nogil=True)
 def covered_fragments(mask, out):
     """out (4 Q,) bool: whether pixel k of quad q is covered, bit k of mask[q] (Q,) uint8."""
     for q in range(mask.shape[0]):
