@@ -481,3 +481,39 @@ def test_quad_primitives_is_the_repeat_of_each_quads_triangle():
         np.testing.assert_array_equal(front, np.repeat(setup.front[tri], 4))
         np.testing.assert_array_equal(ids, np.repeat(source[setup.src[tri]], 4))
         assert ids.dtype == source.dtype and front.dtype == np.bool_
+
+
+def _visible_quads_by_definition(vis, tile):
+    """The quads of a visibility buffer, tile by tile, each tile's 2x2 blocks row by row,
+    one quad per triangle in a block in the order of its first pixel."""
+    H, W = vis.shape
+    out = []
+    for ty0 in range(0, H, tile):
+        for tx0 in range(0, W, tile):
+            for qy in range(ty0, min(ty0 + tile, H), 2):
+                for qx in range(tx0, min(tx0 + tile, W), 2):
+                    ids = [vis[y, x] if x < W and y < H else -1
+                           for y, x in ((qy, qx), (qy, qx + 1), (qy + 1, qx), (qy + 1, qx + 1))]
+                    for k, t in enumerate(ids):
+                        if t >= 0 and t not in ids[:k]:
+                            bits = sum(1 << m for m in range(4) if ids[m] == t)
+                            out.append((t, qx, qy, bits))
+    return out
+
+
+@pytest.mark.parametrize("shape", [(64, 64), (37, 91), (1, 1), (130, 5)])
+def test_visible_quads_are_those_of_the_definition(shape):
+    from types import SimpleNamespace
+
+    from parvo._kernels.raster import TILE
+    from parvo.rasterization import visible_quads
+
+    rng = np.random.default_rng(shape[0] * 1000 + shape[1])
+    # Regions of a few triangles, with blocks that mix them and empty pixels.
+    vis = rng.integers(-1, 4, shape).astype(np.int32)
+    vis[: shape[0] // 2] = np.repeat(rng.integers(-1, 3, (shape[0] // 2, 1)), shape[1], axis=1)
+    H, W = shape
+    setup = SimpleNamespace(ntx=-(-W // TILE), nty=-(-H // TILE))
+    q = visible_quads(vis, setup)
+    got = list(zip(q.tri.tolist(), q.qx.tolist(), q.qy.tolist(), q.mask.tolist()))
+    assert got == _visible_quads_by_definition(vis, TILE)

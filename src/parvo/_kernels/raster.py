@@ -450,39 +450,68 @@ def visible_quads(vis, ntx, nty):
     """2x2 quads of the visibility buffer, one per (quad, triangle) pair.
 
     Returns tri (Q,) int64, qx, qy (Q,) int32 (the quad's lower-left pixel) and mask (Q,)
-    uint8 (bit k set: pixel k of the quad shows the triangle; k = dx + 2 dy).
+    uint8 (bit k set: pixel k of the quad shows the triangle; k = dx + 2 dy), tile by tile,
+    each tile's blocks row by row, a block's quads in the order of their first pixel.
     """
-    H, W = vis.shape
     ntiles = ntx * nty
     count = np.zeros(ntiles + 1, np.int64)
-    for pass_ in range(2):
-        if pass_ == 1:
-            offs, tri, qxs, qys, mask = _quad_arrays(count)
-        for tile in prange(ntiles):
-            tx0 = (tile % ntx) * TILE
-            ty0 = (tile // ntx) * TILE
-            n = 0
-            if pass_ == 1:
-                n = offs[tile]
-            ids = np.empty(4, np.int64)
-            for qy in range(ty0, min(ty0 + TILE, H), 2):
-                for qx in range(tx0, min(tx0 + TILE, W), 2):
-                    block_ids(vis, qx, qy, ids)
-                    for k in range(4):
-                        bits = quad_mask(ids, k)
-                        if bits == 0:
-                            continue
-                        if pass_ == 0:
-                            n += 1
-                        else:
-                            tri[n] = ids[k]
-                            qxs[n] = qx
-                            qys[n] = qy
-                            mask[n] = bits
-                            n += 1
-            if pass_ == 0:
-                count[tile + 1] = n
+    n64, n32, n8 = np.empty(0, np.int64), np.empty(0, np.int32), np.empty(0, np.uint8)
+    for tile in prange(ntiles):
+        count[tile + 1] = _tile_quads(vis, tile, ntx, 0, n64, n32, n32, n8)
+    offs, tri, qxs, qys, mask = _quad_arrays(count)
+    for tile in prange(ntiles):
+        _tile_quads(vis, tile, ntx, offs[tile], tri, qxs, qys, mask)
     return tri, qxs, qys, mask
+
+
+@njit(cache=True, _nrt=False)
+def _tile_quads(vis, tile, ntx, n, tri, qxs, qys, mask):
+    """visible_quads for one tile, its quads written from index n on (only counted if ``tri``
+    is empty). Returns the index after its last quad."""
+    H, W = vis.shape
+    write = tri.shape[0] > 0
+    tx0 = (tile % ntx) * TILE
+    ty0 = (tile // ntx) * TILE
+    for qy in range(ty0, min(ty0 + TILE, H), 2):
+        r0 = vis[qy]
+        r1 = vis[qy + 1] if qy + 1 < H else r0
+        for qx in range(tx0, min(tx0 + TILE, W), 2):
+            # block_ids, from the two rows.
+            right = qx + 1 < W
+            ids = (np.int64(r0[qx]), np.int64(r0[qx + 1]) if right else -1,
+                   np.int64(r1[qx]) if qy + 1 < H else -1,
+                   np.int64(r1[qx + 1]) if right and qy + 1 < H else -1)
+            if ids[0] == ids[1] and ids[0] == ids[2] and ids[0] == ids[3]:
+                # The usual block: one triangle at all four pixels, or none.
+                if ids[0] >= 0:
+                    if write:
+                        tri[n], qxs[n], qys[n], mask[n] = ids[0], qx, qy, 15
+                    n += 1
+                continue
+            for k in range(4):
+                bits = _mask_of(ids, k)
+                if bits == 0:
+                    continue
+                if write:
+                    tri[n], qxs[n], qys[n], mask[n] = ids[k], qx, qy, bits
+                n += 1
+    return n
+
+
+@njit(cache=True, inline="always")
+def _mask_of(ids, k):
+    """quad_mask for the block's triangles as a tuple."""
+    t = ids[k]
+    if t < 0:
+        return 0
+    for m in range(k):
+        if ids[m] == t:
+            return 0
+    bits = 0
+    for m in range(k, 4):
+        if ids[m] == t:
+            bits |= 1 << m
+    return bits
 
 
 @njit(cache=True, parallel=True, nogil=True)
