@@ -402,3 +402,11 @@ def test_clipped_count_and_pieces_keep_primitive_id():
     stats = parvo.draw(fb, prog, {"p": np.array(inside + through + beyond, np.float32)})
     assert (stats.clipped, stats.outside, stats.nonfinite) == (1, 1, 0)
     assert set(np.concatenate(rec).tolist()) == {0, 1}
+
+
+@pytest.mark.parametrize("n", [0, 1, 1000, 4099])
+def test_class_counts_are_bincount(n):
+    from parvo._kernels.clip import count_classes
+
+    cls = np.random.default_rng(n).integers(0, 4, n).astype(np.int8)
+    np.testing.assert_array_equal(count_classes(cls), np.bincount(cls, minlength=4))

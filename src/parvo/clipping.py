@@ -84,7 +84,7 @@ def clip_triangles(position, varyings, modes, triangles, viewport):
     # Classify with outcodes; triangles with a non-finite vertex are dropped and counted
     # (GL leaves them undefined).
     cls = _k.classify_triangles(position, g, W_EPSILON, triangles)
-    counts = np.bincount(cls, minlength=4)
+    counts = _k.count_classes(cls)
     n_nonfinite, n_outside = int(counts[_k.NONFINITE]), int(counts[_k.OUTSIDE])
     if counts[_k.INSIDE] == len(triangles):
         return ClipResult(position, varyings, triangles, np.arange(len(triangles)), 0, 0, 0)

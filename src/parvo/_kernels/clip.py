@@ -75,6 +75,20 @@ def _classify_serial(pos, g, w_eps, tris):
     return out
 
 
+@njit(cache=True, nogil=True)
+def count_classes(cls):
+    """(4,) int64: how many of ``cls`` (T,) int8 are each class (np.bincount, in one vector
+    loop without a cast to int64)."""
+    n0 = n1 = n2 = n3 = 0
+    for i in range(cls.shape[0]):
+        c = cls[i]
+        n0 += c == 0
+        n1 += c == 1
+        n2 += c == 2
+        n3 += c == 3
+    return np.array([n0, n1, n2, n3], np.int64)
+
+
 def classify_triangles(pos, g, w_eps, tris):
     """The class of each triangle, from its vertices' outcodes (see ``_outcode``)."""
     if pos.shape[0] + tris.shape[0] < SERIAL_BELOW:
