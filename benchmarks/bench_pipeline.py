@@ -98,12 +98,19 @@ FIRST_FRAME = """
         render_parvo(objects, 1024, (jit_program if {path!r} == "jit" else user_program)(True))
     print(time.perf_counter() - t0)
 """
+# The child's own high-water mark: VmHWM where Linux gives it. ru_maxrss is kept across
+# exec, so it would be at least the parent's resident size when it forked.
 PEAK_MEMORY = """
     import resource
     from scenes import render_parvo, standard_scene, user_program
     objects = standard_scene(4096, textured=True)
     render_parvo(objects, 4096, user_program(True))
-    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+    try:
+        with open("/proc/self/status") as f:
+            kib = next(int(l.split()[1]) for l in f if l.startswith("VmHWM:"))
+    except (OSError, StopIteration):
+        kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print(kib / 1024)
 """
 
 
