@@ -178,6 +178,20 @@ def test_frag_coord_xy_at_centres_and_z_window_depth(depth_range):
     np.testing.assert_array_equal(fb.depth[y, x], coord[~helper, 2])
 
 
+def test_frag_coord_read_by_an_opaque_draw_is_that_of_an_ordered_draw():
+    # An opaque draw computes gl_FragCoord only when the shader reads it; a blended draw (in
+    # primitive order) computes it with the varyings. The same fragments, the same values.
+    attrs = {"p": to_clip(WIN, w=W3, z=np.array([-0.5, 0.25, 0.9])), "c": np.eye(3)}
+    got = []
+    for blend in (None, "additive"):
+        cap, stats, _ = draw(attrs, depth_test="less", blend=blend)
+        assert stats.path == ("visibility" if blend is None else "ordered")
+        coord = cap.get("coord")
+        got.append(coord[np.lexsort((coord[:, 1], coord[:, 0]))])
+    assert len(got[0]) > 100
+    np.testing.assert_array_equal(got[0], got[1])
+
+
 def test_fragments_come_in_aligned_quads():
     cap, stats, _ = draw({"p": to_clip(WIN)})
     coord = cap.get("coord").reshape(-1, 4, 4)

@@ -27,22 +27,28 @@ class Fragments(Inputs):
 
     def __init__(self, varyings, frag_coord, front_facing, helper, primitive_id):
         super().__init__(varyings)
-        self.frag_coord = frag_coord
+        # frag_coord: the (F, 4) array, or a function that computes it when first read.
+        self._frag_coord = frag_coord
         self.front_facing = front_facing
         self.helper = helper
         self.primitive_id = primitive_id
-        self.discarded = np.zeros(len(frag_coord), np.bool_)
+        self.discarded = np.zeros(len(helper), np.bool_)
+
+    @property
+    def frag_coord(self):
+        if callable(self._frag_coord):
+            self._frag_coord = self._frag_coord()
+        return self._frag_coord
 
     def __len__(self):
-        return len(self.frag_coord)
+        return len(self.helper)
 
     def discard(self, mask=True):
         """Discard the fragments where ``mask`` is true (all of them if True)."""
         m = np.asarray(mask, dtype=np.bool_)
-        if m.shape not in ((), (len(self.frag_coord),)):
+        if m.shape not in ((), (len(self),)):
             raise ShaderError(
-                f"discard mask must be a bool or a ({len(self.frag_coord)},) array, got shape "
-                f"{m.shape}"
+                f"discard mask must be a bool or a ({len(self)},) array, got shape {m.shape}"
             )
         self.discarded |= m
 

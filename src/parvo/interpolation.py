@@ -28,24 +28,39 @@ __all__ = ["interpolate", "dFdx", "dFdy", "dFdxFine", "dFdyFine", "dFdxCoarse", 
            "fwidth", "fwidthCoarse"]
 
 
-def interpolate(setup, quads, q0, q1, varyings, layout, serial=False):
+def interpolate(setup, quads, q0, q1, varyings, layout, serial=False, coords=True):
     """Varyings and gl_FragCoord at the fragments of quads [q0, q1); ``serial``: on the
     calling thread only (for a chunk that has a thread of its own).
 
     Returns
     -------
     values : dict name -> (F,) or (F, k) float32, C-contiguous, F = 4 (q1 - q0)
-    frag_coord : (F, 4) float32, (x + 1/2, y + 1/2, z_window, 1 / w_clip)
+    frag_coord : (F, 4) float32, (x + 1/2, y + 1/2, z_window, 1 / w_clip); without
+        ``coords``, None (see :func:`frag_coords`)
     """
     F = 4 * (q1 - q0)
     flat = np.empty(F * varyings.shape[1], np.float32)
-    coord = np.empty((F, 4), np.float32)
+    coord = np.empty((F if coords else 0, 4), np.float32)
     base, step = layout.planes(F)
     s = setup
     kernel = interpolate_quads_serial if serial else interpolate_quads
     kernel(quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary, s.prov, varyings,
            layout.modes, base, step, flat, coord)
-    return layout.split(flat, F), coord
+    return layout.split(flat, F), (coord if coords else None)
+
+
+_NO_VARYINGS = (np.zeros((1, 0), np.float32), np.zeros(0, np.int8), np.zeros(0, np.int64))
+
+
+def frag_coords(setup, quads, q0, q1):
+    """gl_FragCoord (F, 4) float32 of the fragments of quads [q0, q1), as :func:`interpolate`
+    gives it, on the calling thread."""
+    coord = np.empty((4 * (q1 - q0), 4), np.float32)
+    s = setup
+    var, modes, base = _NO_VARYINGS
+    interpolate_quads_serial(quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary,
+                             s.prov, var, modes, base, base, np.empty(0, np.float32), coord)
+    return coord
 
 
 def _quads(a, name):

@@ -9,6 +9,7 @@ primitive order instead. Both give GL's result.
 """
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -17,7 +18,7 @@ from .clipping import clip_triangles
 from .errors import ParvoError, ShaderError, ShapeError
 from .fragment import BUILTINS, Fragments, run_fragment_shader
 from .framebuffer import Framebuffer
-from .interpolation import interpolate
+from .interpolation import frag_coords, interpolate
 from .jit import fragment_inputs, uniform_inputs
 from .per_fragment import apply_fragment_ops, clear_uncovered, write_visible
 from .program import Inputs, Program
@@ -202,7 +203,7 @@ def _shade_visible(ctx, quads, framebuffer, state, save=True):
             write_visible(framebuffer, quads, q0, q1, old, state, clamp=False)
 
     try:
-        _shade(ctx, quads, covered, write, stop=discards)
+        _shade(ctx, quads, covered, write, stop=discards, coords=False)
     except BaseException:
         undo()
         raise
@@ -311,10 +312,11 @@ def _shader_threads(chunks, program):
     return n if layer in ("omp", "tbb") else 1
 
 
-def _shade(ctx, quads, covered, emit, stop=None):
+def _shade(ctx, quads, covered, emit, stop=None, coords=True):
     """Interpolate and run the fragment shader over all quads, CHUNK_QUADS at a time, and
     hand each chunk's results to ``emit(q0, q1, rgba, discarded, frag_coord)``: rgba
-    (4 (q1 - q0), 4) float32, the discard mask and gl_FragCoord of quads [q0, q1).
+    (4 (q1 - q0), 4) float32, the discard mask and gl_FragCoord of quads [q0, q1) (None
+    without ``coords``: a NumPy shader's gl_FragCoord is then computed only if it reads it).
 
     Chunks are shaded on several threads at once (see :func:`set_num_threads`), as GL runs
     fragment shader invocations in parallel and in no set order: a shader must not depend on
@@ -338,18 +340,19 @@ def _shade(ctx, quads, covered, emit, stop=None):
 
     def shade(q0):
         q1 = min(q0 + CHUNK_QUADS, len(quads))
+        eager = coords or program.jit  # a compiled shader's inputs are arrays
         values, coord = interpolate(setup, quads, q0, q1, clipped.varyings, layout,
-                                    serial=threads > 1)
+                                    serial=threads > 1, coords=eager)
         front, ids = quad_primitives(setup, quads, q0, q1, clipped.source)
         frags = (fragment_inputs if program.jit else Fragments)(
             values,
-            frag_coord=coord,
+            frag_coord=coord if eager else partial(frag_coords, setup, quads, q0, q1),
             front_facing=front,
             helper=helper_all[4 * q0 : 4 * q1],
             primitive_id=ids,
         )
         out, discarded = run_fragment_shader(program, frags, u)
-        emit(q0, q1, out, discarded, coord)
+        emit(q0, q1, out, discarded, coord if coords else None)
 
     starts = range(0, len(quads), CHUNK_QUADS)
     threads = _shader_threads(len(starts), program)

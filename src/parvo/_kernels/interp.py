@@ -26,7 +26,7 @@ def interpolate_quads(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, 
     varyings ``var`` (N, K) is interpolated by ``modes[c]``: 0 smooth, 1 flat (vertex
     ``prov[t]``), 2 noperspective; fragment f's value goes to ``out_var[base[c] + f step[c]]``
     (``VaryingLayout.planes``). ``out_coord`` is gl_FragCoord: (x + 1/2, y + 1/2, z_window,
-    1/w). A quad's four pixels are interpolated together, as the lanes of vector operations
+    1/w), unless it has no rows (then it is not computed). A quad's four pixels are interpolated together, as the lanes of vector operations
     (:mod:`parvo._kernels.simd`).
     """
     n = q1 - q0
@@ -54,7 +54,7 @@ def _interpolate_quad(i, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, b
     q = q0 + i
     t = qtri[q]
     v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
-    for k in range(4):
+    for k in range(4 if out_coord.shape[0] else 0):
         f = 4 * i + k
         x = qx[q] + (k & 1)
         y = qy[q] + (k >> 1)
