@@ -240,7 +240,8 @@ def block_ids(vis, qx, qy, ids):
 @njit(cache=True, inline="always")
 def quad_mask(ids, k):
     """The coverage mask of the quad of triangle ids[k], if pixel k is the first of the block
-    to show it; else 0 (no triangle, or its quad was already formed)."""
+    to show it; else 0 (no triangle, or its quad was already formed). ``ids``: (4,) array or
+    tuple."""
     t = ids[k]
     if t < 0:
         return 0
@@ -489,29 +490,13 @@ def _tile_quads(vis, tile, ntx, n, tri, qxs, qys, mask):
                     n += 1
                 continue
             for k in range(4):
-                bits = _mask_of(ids, k)
+                bits = quad_mask(ids, k)
                 if bits == 0:
                     continue
                 if write:
                     tri[n], qxs[n], qys[n], mask[n] = ids[k], qx, qy, bits
                 n += 1
     return n
-
-
-@njit(cache=True, inline="always")
-def _mask_of(ids, k):
-    """quad_mask for the block's triangles as a tuple."""
-    t = ids[k]
-    if t < 0:
-        return 0
-    for m in range(k):
-        if ids[m] == t:
-            return 0
-    bits = 0
-    for m in range(k, 4):
-        if ids[m] == t:
-            bits |= 1 << m
-    return bits
 
 
 @njit(cache=True, parallel=True, nogil=True)
