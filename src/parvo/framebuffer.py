@@ -41,9 +41,10 @@ class Framebuffer:
 
     A clear is written when a buffer is next read or drawn into, and the opaque draw that
     follows it can write it as it goes, as a tiled GPU clears each tile in its own memory: a
-    draw's visibility pass sets each tile's depth first, and a built-in program's compiled
-    stage writes the clear colour where the draw covers nothing. Reading ``color`` or
-    ``depth`` always gives the cleared values.
+    draw's visibility pass sets each tile's depth first; a built-in program's compiled stage
+    writes the clear colour over each row of pixels just before the row's fragments, and a
+    user shader's draw writes it afterwards where it drew nothing. Reading ``color`` or
+    ``depth`` always gives the cleared values; assigning to them writes every pixel.
     """
 
     def __init__(self, width, height):
@@ -71,6 +72,11 @@ class Framebuffer:
             self._clear_depth = None
         return self._depth
 
+    @depth.setter
+    def depth(self, value):
+        self._clear_depth = None
+        self._depth[...] = value
+
     def write_clear(self):
         """Write the clear colour, if a clear has not yet been written to the colour buffer
         (reading ``color`` does it too)."""
@@ -79,11 +85,6 @@ class Framebuffer:
 
             fill_color(self._color, self._clear_color)
             self._clear_color = None
-
-    @depth.setter
-    def depth(self, value):
-        self._clear_depth = None
-        self._depth[...] = value
 
     def take_color_clear(self):
         """The colour buffer and the clear colour (4,) float32 not yet written to it (None if

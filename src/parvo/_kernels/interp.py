@@ -26,8 +26,8 @@ def interpolate_quads(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, 
     varyings ``var`` (N, K) is interpolated by ``modes[c]``: 0 smooth, 1 flat (vertex
     ``prov[t]``), 2 noperspective; fragment f's value goes to ``out_var[base[c] + f step[c]]``
     (``VaryingLayout.planes``). ``out_coord`` is gl_FragCoord: (x + 1/2, y + 1/2, z_window,
-    1/w), unless it has no rows (then it is not computed). A quad's four pixels are interpolated together, as the lanes of vector operations
-    (:mod:`parvo._kernels.simd`).
+    1/w), unless it has no rows (then it is not computed). A quad's four pixels are
+    interpolated together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
     """
     n = q1 - q0
     for b in prange((n + BLOCK - 1) // BLOCK):

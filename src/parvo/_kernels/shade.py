@@ -77,8 +77,8 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
     The base colour is the texture ``tdata...`` when ``textured``, else ``base_color`` (4,);
     ``specular``, ``emission`` (3,) constants; ``shininess`` (1,). ``clear`` (4,) float32,
     unless empty, is written to every pixel of a row just before its fragments are (a clear
-    not yet written; every channel of ``cmask`` must be on). ``counts`` (LANES, 2) gets the quads and fragments
-    shaded.
+    not yet written; every channel of ``cmask`` must be on). ``counts`` (LANES, 2) gets the
+    quads and fragments shaded.
 
     Does lanes lane0, lane0 + step, ... of the LANES: call it from ``step`` threads with
     lane0 = 0 .. step - 1 (it releases the GIL) to use them all. A Python thread pool rather

@@ -96,8 +96,8 @@ def _stage(program, u, layout):
 
     def stage(framebuffer, vis, setup, clipped, state):
         counts = np.zeros((LANES, 2), np.int64)
-        # A clear not yet written is written here, where the draw covers nothing, when
-        # every channel is written (else before the draw).
+        # A clear not yet written is written by the stage, over each row just before the
+        # row's fragments, when every channel is written (else before the draw).
         if all(state.color_mask):
             color, clear = framebuffer.take_color_clear()
         else:
