@@ -57,9 +57,9 @@ def frag_coords(setup, quads, q0, q1):
     gives it, on the calling thread."""
     coord = np.empty((4 * (q1 - q0), 4), np.float32)
     s = setup
-    var, modes, base = _NO_VARYINGS
+    var, modes, planes = _NO_VARYINGS  # no columns: planes serves as both base and step
     interpolate_quads_serial(quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary,
-                             s.prov, var, modes, base, base, np.empty(0, np.float32), coord)
+                             s.prov, var, modes, planes, planes, np.empty(0, np.float32), coord)
     return coord
 
 

@@ -182,12 +182,15 @@ def fill_uncovered(color, vis, value):
 @njit(cache=True, parallel=True, nogil=True)
 def fill_color(color, value):
     """color[y, x] = value (4,) at every pixel (glClear of the colour buffer)."""
-    H, W = color.shape[0], color.shape[1]
+    for y in prange(color.shape[0]):
+        fill_row(color, y, value)
+
+
+@njit(cache=True, inline="always")
+def fill_row(color, y, value):
+    """color[y, x] = value (4,) along row y, as one flat loop over the row."""
     r, g, b, a = value[0], value[1], value[2], value[3]
-    for y in prange(H):
-        row = color[y].ravel()
-        for x in range(W):
-            row[4 * x] = r
-            row[4 * x + 1] = g
-            row[4 * x + 2] = b
-            row[4 * x + 3] = a
+    row = color[y].ravel()
+    for x in range(np.uint64(color.shape[1])):  # unsigned: no wraparound checks
+        i = np.uint64(4) * x
+        row[i], row[i + 1], row[i + 2], row[i + 3] = r, g, b, a

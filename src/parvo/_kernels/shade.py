@@ -19,7 +19,7 @@ from numba import njit
 from numba.extending import overload
 
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
-from .ops import _clamp01
+from .ops import _clamp01, fill_row
 from .raster import block_ids, quad_mask
 from .sampling import (filters_in_lanes, footprint_lod, sample_fragment, sample_quad,
                        sample_quad_in_lanes)
@@ -129,13 +129,8 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
 def _clear_row(by, clear, color):
     """The clear colour at every pixel of row ``by`` of 2x2 blocks, just before the row's
     fragments are written over it (while its pixels are in the cache)."""
-    H, W = color.shape[0], color.shape[1]
-    r, g, b, a = clear[0], clear[1], clear[2], clear[3]
-    for y in range(2 * by, min(2 * by + 2, H)):
-        row = color[y].ravel()  # one flat loop, which vectorizes
-        for x in range(np.uint64(W)):  # unsigned: no wraparound checks
-            i = np.uint64(4) * x
-            row[i], row[i + 1], row[i + 2], row[i + 3] = r, g, b, a
+    for y in range(2 * by, min(2 * by + 2, color.shape[0])):
+        fill_row(color, y, clear)
 
 
 @njit(cache=True, error_model="numpy")
