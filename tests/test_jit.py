@@ -85,6 +85,179 @@ def test_compiled_shader_images_do_not_depend_on_threads():
                                       depth_test="less")[0])
 
 
+# The compiled chunk loop of an opaque draw (parvo._kernels.chunks): chunks of a few quads, so
+# that a draw has many, shared out between the threads.
+
+@numba.njit(nogil=True)
+def _rgb64(f, u):
+    # (F, 3) float64 with values out of [0, 1]: converted to float32, clamped, alpha 1.
+    out = np.empty((len(f.helper), 3))
+    for i in range(len(out)):
+        out[i, 0] = f.uv[i, 0] - 0.5
+        out[i, 1] = f.uv[i, 1] * 0.3
+        out[i, 2] = f.shade[i] * 1.7 + f.primitive_id[i] + f.front_facing[i]
+    return out
+
+
+def _rgb64_numpy(f, u):
+    uv, shade = f.uv.astype(np.float64), f.shade.astype(np.float64)  # as Numba computes
+    return np.stack([uv[:, 0] - 0.5, uv[:, 1] * 0.3, shade * 1.7 + f.primitive_id
+                     + f.front_facing], axis=1)
+
+
+@numba.njit(nogil=True)
+def _fails_late(f, u):
+    # Raises in the chunks of the upper rows only, after others may have been written.
+    for i in range(len(f.helper)):
+        if f.frag_coord[i, 1] > u.cut:
+            raise ValueError("shader failed")
+    return parvo.texture(u.tex, f.uv)
+
+
+@numba.njit(nogil=True)
+def _wrong_shape_late(f, u):
+    n = len(f.helper)
+    return np.zeros((n - 4 if f.frag_coord[0, 1] > u.cut else n, 4), np.float32)
+
+
+@numba.njit(nogil=True)
+def _discards_late(f, u):
+    out = parvo.texture(u.tex, f.uv)
+    for i in range(len(f.helper)):
+        if f.frag_coord[i, 1] > u.cut and f.frag_coord[i, 0] < 45.0:
+            f.discarded[i] = True
+    return out
+
+
+def _discards_late_numpy(f, u):
+    f.discard((f.frag_coord[:, 1] > u.cut) & (f.frag_coord[:, 0] < 45.0))
+    return parvo.texture(u.tex, f.uv)
+
+
+ATTRS = {"p": P, "uv": UV, "shade": SHADE}
+
+
+def _first_draw(cut):
+    """A framebuffer with a first draw in it (so a second one replaces colours, not the
+    clear), and what it holds."""
+    fb = parvo.Framebuffer(96, 96).clear(color=(0.1, 0.2, 0.3, 1.0))
+    parvo.draw(fb, parvo.Program(vertex, compiled_fragment), ATTRS, depth_test="less",
+               uniforms={"tex": TEX, "gain": np.float32(0.5), "cut": cut})
+    return fb, (fb.color.copy(), fb.depth.copy())
+
+
+def _second_draw(fb, fragment, cut, threads, **state):
+    """A draw over the first one, with ``threads`` threads: a mirrored triangle that covers
+    part of it."""
+    flipped = dict(ATTRS, p=P * np.array([-1, 1, 0.5, 1], np.float32))
+    saved = parvo.get_num_threads()
+    try:
+        parvo.set_num_threads(threads)
+        return parvo.draw(fb, parvo.Program(vertex, fragment), flipped, depth_test="less",
+                          uniforms={"tex": TEX, "gain": np.float32(0.5), "cut": cut}, **state)
+    finally:
+        parvo.set_num_threads(saved)
+
+
+def _both_draws(fragment, cut, threads, **state):
+    fb, _ = _first_draw(cut)
+    return fb, _second_draw(fb, fragment, cut, threads, **state)
+
+
+@pytest.fixture
+def small_chunks(monkeypatch):
+    from parvo import pipeline
+
+    monkeypatch.setattr(pipeline, "COMPILED_CHUNK_QUADS", 4)
+
+
+THREADS = [1, numba.config.NUMBA_NUM_THREADS]
+
+
+@pytest.mark.parametrize("threads", THREADS)
+@pytest.mark.parametrize("state", [{}, dict(color_mask=(True, False, True, False))])
+def test_compiled_chunks_give_the_numpy_shaders_image(small_chunks, threads, state):
+    got, got_stats = _both_draws(_rgb64, 0.0, threads, **state)
+    want, want_stats = _both_draws(_rgb64_numpy, 0.0, threads, **state)
+    assert np.array_equal(got.color, want.color) and np.array_equal(got.depth, want.depth)
+    assert got_stats == want_stats and got_stats.quads > 100  # many chunks
+    assert got_stats.path == "visibility"
+    assert (got.color == 0).any() and (got.color == 1).any()  # clamped
+
+
+@pytest.mark.parametrize("threads", THREADS)
+def test_compiled_chunks_that_discard_give_the_ordered_image(small_chunks, threads):
+    got, got_stats = _both_draws(_discards_late, 60.0, threads)
+    want, want_stats = _both_draws(_discards_late_numpy, 60.0, threads)
+    assert got_stats.path == "ordered" and got_stats.discarded > 0
+    assert np.array_equal(got.color, want.color) and np.array_equal(got.depth, want.depth)
+
+
+@pytest.mark.parametrize("threads", THREADS)
+@pytest.mark.parametrize("fragment, error, match", [
+    (_fails_late, ValueError, "shader failed"),
+    (_wrong_shape_late, parvo.ShaderError, r"must return a numeric \(16, 4\) RGBA or "
+                                           r"\(16, 3\) RGB array .*got shape \(12, 4\)"),
+])
+def test_compiled_chunks_that_fail_leave_the_framebuffer(small_chunks, threads, fragment,
+                                                         error, match):
+    fb, (color, depth) = _first_draw(60.0)
+    with pytest.raises(error, match=match):
+        _second_draw(fb, fragment, 60.0, threads)
+    assert np.array_equal(fb.color, color) and np.array_equal(fb.depth, depth)
+
+
+@numba.njit
+def _one_channel(f, u):
+    return np.zeros(len(f.helper), np.float32)
+
+
+def test_compiled_shader_returning_no_colour_array_is_an_error():
+    fb = parvo.Framebuffer(16, 16).clear()
+    with pytest.raises(parvo.ShaderError, match=r"must return a numeric \(\d+, 4\) RGBA.*got "
+                                                r"array\(float32, 1d, C\)"):
+        parvo.draw(fb, parvo.Program(vertex, _one_channel), ATTRS, depth_test="less")
+    assert np.all(fb.depth == 1.0)
+
+
+SHADER_SOURCE = """
+import numba, numpy as np
+
+@numba.njit(cache=True, nogil=True)
+def grey(f, u):
+    out = np.empty((len(f.helper), 4), np.float32)
+    out[:] = {value}
+    return out
+"""
+
+
+def test_the_compiled_chunk_loop_is_cached_per_shader_source(tmp_path, monkeypatch):
+    import importlib
+
+    from parvo._kernels.chunks import Shader
+
+    monkeypatch.syspath_prepend(str(tmp_path))
+    path = tmp_path / "parvo_test_grey.py"
+    images, keys = [], []
+    for value in (0.25, 0.75):
+        path.write_text(SHADER_SOURCE.format(value=value) + "\n" * int(value * 4))
+        module = importlib.import_module("parvo_test_grey")
+        module = importlib.reload(module)
+        shader = Shader(module.grey)
+        assert shader.cached  # cache=True, found again by its module and name
+        keys.append(shader.type.name)
+        fb = parvo.Framebuffer(32, 32).clear()
+        parvo.draw(fb, parvo.Program(vertex, module.grey), ATTRS, depth_test="less")
+        images.append(fb.color[16, 16].copy())
+    assert "parvo_test_grey.grey@" in keys[0] and keys[0] != keys[1]  # edited: a new loop
+    assert np.array_equal(images[0], [0.25] * 4) and np.array_equal(images[1], [0.75] * 4)
+    # A shader not cached, or not found by its name, gets a loop of its own per object.
+    lam = numba.njit(lambda f, u: parvo.texture(u.tex, f.uv))
+    again = numba.njit(lambda f, u: parvo.texture(u.tex, f.uv))
+    assert not Shader(compiled_fragment).cached and not Shader(lam).cached
+    assert Shader(lam).type == Shader(lam).type != Shader(again).type
+
+
 @numba.njit
 def _derivatives(a):
     return (parvo.dFdx(a), parvo.dFdy(a), parvo.dFdxFine(a), parvo.dFdyFine(a),

@@ -38,7 +38,9 @@ NumPy shader, with the same results. Numba's default
 error model raises ``ZeroDivisionError`` on a float division by zero (a helper fragment's
 normal may be zero); ``error_model="numpy"`` gives inf or NaN, as NumPy does. With
 ``nogil=True`` chunks are shaded on all of parvo's threads at once (see
-:func:`parvo.set_num_threads`); without it, one after another. Under ``NUMBA_DISABLE_JIT=1``
+:func:`parvo.set_num_threads`); without it, one after another. In an opaque draw the loop
+over the chunks is compiled as well (:mod:`parvo._kernels.chunks`), once per shader, and
+cached with it when the shader is. Under ``NUMBA_DISABLE_JIT=1``
 the shader is a plain Python function and gets a NumPy shader's inputs, which it can read the
 same way.
 """
@@ -51,7 +53,8 @@ import numpy as np
 from .errors import ShaderError
 from .textures import Texture
 
-__all__ = ["uniform_inputs", "fragment_inputs", "run_compiled_fragment_shader"]
+__all__ = ["uniform_inputs", "fragment_inputs", "compile_fragment_shader",
+           "run_compiled_fragment_shader"]
 
 FRAGMENT_BUILTINS = ("frag_coord", "front_facing", "helper", "primitive_id", "discarded")
 
@@ -130,6 +133,34 @@ def fragment_inputs(varyings, frag_coord, front_facing, helper, primitive_id):
                np.zeros(len(frag_coord), np.bool_))
 
 
+def _does_not_compile(program, fragments, uniforms, err):
+    name = getattr(program.fragment, "__name__", "fragment")
+    return ShaderError(f"the compiled fragment shader {name!r} does not compile for its "
+                       f"inputs (f: {', '.join(fragments._fields)}; u: "
+                       f"{', '.join(uniforms._fields) or 'none'}):\n{err}")
+
+
+def compile_fragment_shader(program, fragments, uniforms):
+    """Compile the shader for inputs of the types of ``fragments`` and ``uniforms`` (before
+    compiled code calls it): a :class:`parvo.ShaderError` if it does not compile, or if what
+    it returns cannot be an (F, 4) or (F, 3) array of numbers."""
+    from numba import typeof, types
+    from numba.core.errors import NumbaError, UnsupportedBytecodeError
+
+    sig = (typeof(fragments), typeof(uniforms))
+    try:
+        program.fragment.compile(sig)
+    except (NumbaError, UnsupportedBytecodeError) as err:
+        raise _does_not_compile(program, fragments, uniforms, err) from None
+    ret = program.fragment.overloads[sig].signature.return_type
+    if not (isinstance(ret, types.Array) and ret.ndim == 2
+            and isinstance(ret.dtype, (types.Number, types.Boolean))):
+        n = len(fragments.helper)
+        raise ShaderError(
+            f"the fragment shader must return a numeric ({n}, 4) RGBA or ({n}, 3) RGB array "
+            f"(one colour per fragment), got {ret}")
+
+
 def run_compiled_fragment_shader(program, fragments, uniforms):
     """Call the compiled fragment shader; return what it returned and the discard mask.
 
@@ -142,8 +173,5 @@ def run_compiled_fragment_shader(program, fragments, uniforms):
         out = program.fragment(fragments, uniforms)
     except (NumbaError, UnsupportedBytecodeError) as err:  # the shader's code: typing,
         # Python that Numba does not compile, lowering
-        name = getattr(program.fragment, "__name__", "fragment")
-        raise ShaderError(f"the compiled fragment shader {name!r} does not compile for its "
-                          f"inputs (f: {', '.join(fragments._fields)}; u: "
-                          f"{', '.join(uniforms._fields) or 'none'}):\n{err}") from None
+        raise _does_not_compile(program, fragments, uniforms, err) from None
     return out, fragments.discarded

@@ -19,7 +19,7 @@ from .errors import ParvoError, ShaderError, ShapeError
 from .fragment import BUILTINS, Fragments, run_fragment_shader
 from .framebuffer import Framebuffer
 from .interpolation import frag_coords, interpolate
-from .jit import fragment_inputs, uniform_inputs
+from .jit import compile_fragment_shader, fragment_inputs, uniform_inputs
 from .per_fragment import apply_fragment_ops, clear_uncovered, write_visible
 from .program import Inputs, Program
 from .rasterization import (covered_fragments, quad_primitives, rasterize, resolve_visibility,
@@ -31,6 +31,10 @@ __all__ = ["draw", "DrawStats", "set_num_threads", "get_num_threads"]
 
 # Quads shaded per fragment-shader call: 32k fragments, so a shader's temporaries stay in cache.
 CHUNK_QUADS = 8192
+# For a compiled shader in an opaque draw, whose chunks are looped over in compiled code
+# (_kernels.chunks): few enough for the chunk's inputs and the shader's arrays to stay in
+# the cache.
+COMPILED_CHUNK_QUADS = 512
 
 
 @dataclass
@@ -183,6 +187,8 @@ def _shade_visible(ctx, quads, framebuffer, state, save=True):
     fragment (visibility then depends on the shader); a shader error puts them back too.
     Without ``save``, the colours replaced are not kept, nor put back: the caller does it.
     """
+    if ctx[0].jit:
+        return _shade_visible_compiled(ctx, quads, framebuffer, state, save)
     written = []  # (q0, q1, the colours each chunk replaced)
     discards = []
     covered = covered_fragments(quads)
@@ -210,6 +216,78 @@ def _shade_visible(ctx, quads, framebuffer, state, save=True):
     if discards:
         undo()
     return not discards
+
+
+def _shade_visible_compiled(ctx, quads, framebuffer, state, save):
+    """:func:`_shade_visible` for a compiled shader: the same chunks' work, looped over in
+    compiled code (:func:`parvo._kernels.chunks.shade_chunks`), COMPILED_CHUNK_QUADS quads a
+    chunk, one call per thread; the same result."""
+    from ._kernels import chunks as _chunks
+
+    program, u, layout, clipped, setup = ctx
+    nq, chunk = len(quads), COMPILED_CHUNK_QUADS
+    nchunks = -(-nq // chunk)
+    threads = _shader_threads(nchunks, program)
+    source = clipped.source
+
+    def inputs(n):
+        # A chunk of n quads: the shader's inputs, and the flat buffer of their varyings.
+        F = 4 * n
+        flat = np.empty(F * layout.width, np.float32)
+        frags = fragment_inputs(layout.split(flat, F), np.empty((F, 4), np.float32),
+                                np.empty(F, np.bool_), np.empty(F, np.bool_),
+                                np.empty(F, source.dtype))
+        return frags, flat, layout.planes(F)[0]
+
+    lanes = [inputs(min(chunk, nq)) for _ in range(threads)]
+    tail = inputs(nq % chunk or chunk)
+    compile_fragment_shader(program, lanes[0][0], u)
+    step = layout.planes(1)[1]
+    old = np.empty((4 * nq if save else 0, 4), np.float32)
+    written = np.zeros(nchunks, np.bool_)
+    status = np.zeros(4, np.int64)
+    s = setup
+
+    shader = _chunks.Shader(program.fragment)
+    kernel = _chunks.shade_chunks if shader.cached else _chunks.shade_chunks_uncached
+
+    def run(lane):
+        full, flat, base = lanes[lane]
+        kernel(shader, full, tail[0], flat, tail[1], base, tail[2], step, u, lane, threads,
+               chunk, quads.tri, quads.qx, quads.qy, quads.mask, s.Z, s.IW, s.vid, s.bary, s.prov,
+               clipped.varyings, layout.modes, s.front, s.src, source, framebuffer.color, old,
+               state.color_mask, written, status)
+
+    def undo():
+        if save:
+            for c in np.flatnonzero(written):
+                q0, q1 = c * chunk, min((c + 1) * chunk, nq)
+                write_visible(framebuffer, quads, q0, q1, old[4 * q0 : 4 * q1], state,
+                              clamp=False)
+
+    try:
+        if threads == 1:
+            run(0)
+        else:
+            from concurrent.futures import wait
+
+            futures = [thread_pool(threads).submit(run, lane) for lane in range(threads)]
+            wait(futures)
+            for f in futures:
+                f.result()
+    except BaseException:
+        undo()
+        raise
+    if status[0] == _chunks.BAD_SHAPE:
+        undo()
+        n = 4 * (min((status[3] + 1) * chunk, nq) - status[3] * chunk)
+        raise ShaderError(
+            f"the fragment shader must return a numeric ({n}, 4) RGBA or ({n}, 3) RGB array "
+            f"(one colour per fragment), got shape ({status[1]}, {status[2]})")
+    if status[0] == _chunks.DISCARDED:
+        undo()
+        return False
+    return True
 
 
 # The number of bits set in a quad's 4-bit coverage mask.
