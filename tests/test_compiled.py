@@ -209,6 +209,11 @@ def test_vector_operations_are_their_scalar_definitions():
         simd.quad_weights(b[0], b[1], b[2], b[3], b[4], b[5], iw[0], iw[1], iw[2], qx, qy, pw)
 
     @njit
+    def coords(b, iw, z, qx, qy, pw, coord):
+        simd.quad_coords(b[0], b[1], b[2], b[3], b[4], b[5], iw[0], iw[1], iw[2], z[0], z[1],
+                         z[2], qx, qy, pw, coord, 2)
+
+    @njit
     def smooth(pw, a, out, row):
         simd.quad_smooth(pw, a[0], a[1], a[2], out, row)
 
@@ -229,6 +234,13 @@ def test_vector_operations_are_their_scalar_definitions():
         weights(b, iw, qx, qy, got)
         simd.quad_weights(*b, *iw, qx, qy, want)
         assert got.tobytes() == want.tobytes()
+        z = rng.uniform(0, 1, 3)
+        got_c, want_c = np.zeros((7, 4), np.float32), np.zeros((7, 4), np.float32)
+        got_pw, want_pw = np.empty((3, 4)), np.empty((3, 4))
+        coords(b, iw, z, qx, qy, got_pw, got_c)
+        simd.quad_coords(*b, *iw, *z, qx, qy, want_pw, want_c, 2)
+        assert got_c.tobytes() == want_c.tobytes() and got_pw.tobytes() == want.tobytes()
+        assert not got_c[[0, 1, 6]].any() and (got_c[2:6, :2] % 1 == 0.5).all()
         a = rng.normal(size=3).astype(np.float32)
         got32, want32 = np.zeros((3, 4), np.float32), np.zeros((3, 4), np.float32)
         smooth(got, a, got32, 1)

@@ -9,8 +9,8 @@ triangle) get the same formulas extrapolated, which is what gives them useful de
 import numpy as np
 from numba import njit, prange
 
-from .raster import barycentrics, window_depth
-from .simd import quad_smooth_to, quad_weights
+from .raster import barycentrics
+from .simd import quad_coords, quad_smooth_to, quad_weights
 
 
 # Quads are interpolated in blocks of BLOCK, each block with its own weights array.
@@ -31,10 +31,8 @@ def interpolate_quads(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, 
     """
     n = q1 - q0
     for b in prange((n + BLOCK - 1) // BLOCK):
-        pw = np.empty((3, 4))
-        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
-            _interpolate_quad(i, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base,
-                              step, out_var, out_coord, pw)
+        _interpolate_run(b * BLOCK, min(n, (b + 1) * BLOCK), qtri, qx, qy, q0, Z, IW, vid, bary,
+                         prov, var, modes, base, step, out_var, out_coord)
 
 
 @njit(cache=True, nogil=True)
@@ -42,31 +40,43 @@ def interpolate_quads_serial(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, 
                              step, out_var, out_coord):
     """:func:`interpolate_quads` on the calling thread: for a chunk that has a thread of its
     own. The same result."""
-    pw = np.empty((3, 4))
-    for i in range(q1 - q0):
-        _interpolate_quad(i, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base, step,
-                          out_var, out_coord, pw)
+    _interpolate_run(0, q1 - q0, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base,
+                     step, out_var, out_coord)
 
 
 @njit(cache=True, inline="always")
-def _interpolate_quad(i, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base, step,
-                      out_var, out_coord, pw):
+def _interpolate_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base, step,
+                     out_var, out_coord):
+    # Quads q0 + i0 .. q0 + i1 - 1; one loop with gl_FragCoord, one without (a branch on it
+    # inside the loop would cost more than the quad's arithmetic).
+    pw = np.empty((3, 4))
+    if out_coord.shape[0]:
+        for i in range(i0, i1):
+            t = qtri[q0 + i]
+            quad_coords(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], bary[t, 5],
+                        IW[t, 0], IW[t, 1], IW[t, 2], Z[t, 0], Z[t, 1], Z[t, 2], qx[q0 + i],
+                        qy[q0 + i], pw, out_coord, 4 * i)
+            _interpolate_quad(i, qtri, qx, qy, q0, IW, vid, bary, prov, var, modes, base, step,
+                              out_var, pw)
+    else:
+        for i in range(i0, i1):
+            t = qtri[q0 + i]
+            quad_weights(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], bary[t, 5],
+                         IW[t, 0], IW[t, 1], IW[t, 2], qx[q0 + i], qy[q0 + i], pw)
+            _interpolate_quad(i, qtri, qx, qy, q0, IW, vid, bary, prov, var, modes, base, step,
+                              out_var, pw)
+
+
+@njit(cache=True, inline="always")
+def _interpolate_quad(i, qtri, qx, qy, q0, IW, vid, bary, prov, var, modes, base, step, out_var,
+                      pw):
+    # The varyings of quad q0 + i, with the perspective-correct weights pw of its four pixels,
+    # b'_k = (b_k / w_k) / sum_j (b_j / w_j) (simd.quad_weights; simd.quad_coords also gives
+    # gl_FragCoord from the same barycentrics, its depth by raster.window_depth's expression,
+    # as raster.resolve_visibility computes it, so both paths agree bit for bit).
     q = q0 + i
     t = qtri[q]
     v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
-    for k in range(4 if out_coord.shape[0] else 0):
-        f = 4 * i + k
-        x = qx[q] + (k & 1)
-        y = qy[q] + (k >> 1)
-        l0, l1, l2 = barycentrics(bary, t, x, y)
-        out_coord[f, 0] = x + 0.5
-        out_coord[f, 1] = y + 0.5
-        # The same expression as raster.resolve_visibility, so both paths agree bit for bit.
-        out_coord[f, 2] = window_depth(Z, t, l1, l2)
-        out_coord[f, 3] = l0 * IW[t, 0] + l1 * IW[t, 1] + l2 * IW[t, 2]
-    # Perspective-correct weights b'_k = (b_k / w_k) / sum_j (b_j / w_j) at the four pixels.
-    quad_weights(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], bary[t, 5],
-                 IW[t, 0], IW[t, 1], IW[t, 2], qx[q], qy[q], pw)
     for c in range(var.shape[1]):
         m = modes[c]
         o = base[c] + 4 * i * step[c]

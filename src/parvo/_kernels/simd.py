@@ -77,6 +77,23 @@ def quad_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw):
         pw[0, m], pw[1, m], pw[2, m] = p0 / s, p1 / s, p2 / s
 
 
+def quad_coords(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, z0, z1, z2, qx, qy, pw, coord, f0):
+    """:func:`quad_weights`, and gl_FragCoord of the quad's pixels into rows f0 .. f0 + 3 of
+    ``coord`` (n, 4) float32: (x + 1/2, y + 1/2, window depth, 1 / w) from the same
+    barycentrics, with the arithmetic of ``raster.window_depth`` for the depth (z0..z2 the
+    vertices' window depths) and (l0 iw0 + l1 iw1) + l2 iw2 for 1 / w."""
+    quad_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw)
+    for m in range(4):
+        x, y = (qx + (m & 1)) + 0.5, (qy + (m >> 1)) + 0.5
+        dx, dy = x - b0, y - b1
+        l1 = b2 * dx + b3 * dy
+        l2 = b4 * dx + b5 * dy
+        l0 = 1.0 - l1 - l2
+        coord[f0 + m, 0], coord[f0 + m, 1] = x, y
+        coord[f0 + m, 2] = np.float32(z0 + l1 * (z1 - z0) + l2 * (z2 - z0))
+        coord[f0 + m, 3] = l0 * iw0 + l1 * iw1 + l2 * iw2
+
+
 def quad_smooth(pw, a0, a1, a2, out, row):
     """out[row, m] = float32(pw[0, m] a0 + pw[1, m] a1 + pw[2, m] a2) for the four pixels: a
     varying with float32 values a0, a1, a2 at the vertices, interpolated with the weights of
@@ -261,27 +278,64 @@ def _quad_weights(typingctx, b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw):
     sig = types.void(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw)
 
     def codegen(context, builder, sig, args):
-        b0, b1, b2, b3, b4, b5, iw0, iw1, iw2 = (
-            _f64(context, builder, v, t) for v, t in zip(args[:9], sig.args[:9]))
-        i64x4 = ir.VectorType(_I64, 4)
+        _weights(context, builder, sig.args[:11], args[:11], sig.args[11], args[11])
+        return context.get_dummy_value()
 
-        def centres(origin, origin_t, steps):
-            # float64(origin + step) + 1/2 for the four pixels.
-            o = _splat(builder, context.cast(builder, origin, origin_t, types.int64), i64x4)
-            x = builder.sitofp(builder.add(o, ir.Constant(i64x4, steps)), _D4)
-            return builder.fadd(x, ir.Constant(_D4, [0.5] * 4))
+    return sig, codegen
 
-        dx = builder.fsub(centres(args[9], sig.args[9], [0, 1, 0, 1]), b0)
-        dy = builder.fsub(centres(args[10], sig.args[10], [0, 0, 1, 1]), b1)
-        l1 = builder.fadd(builder.fmul(b2, dx), builder.fmul(b3, dy))
-        l2 = builder.fadd(builder.fmul(b4, dx), builder.fmul(b5, dy))
-        l0 = builder.fsub(builder.fsub(ir.Constant(_D4, [1.0] * 4), l1), l2)
-        p = (builder.fmul(l0, iw0), builder.fmul(l1, iw1), builder.fmul(l2, iw2))
-        s = builder.fadd(builder.fadd(p[0], p[1]), p[2])
-        for k in range(3):
-            row = _row(context, builder, sig.args[11], args[11], ir.Constant(_I64, k),
-                       types.int64, _D4)
-            builder.store(builder.fdiv(p[k], s), row, align=8)
+
+def _weights(context, builder, arg_types, args, pw_t, pw):
+    """quad_weights' lanes from args (b0..b5, iw0..iw2, qx, qy): stores pw, returns the pixel
+    centres x, y, the barycentrics l0, l1, l2 and the sum s = l0 iw0 + l1 iw1 + l2 iw2, as
+    <4 x double>."""
+    b0, b1, b2, b3, b4, b5, iw0, iw1, iw2 = (
+        _f64(context, builder, v, t) for v, t in zip(args[:9], arg_types[:9]))
+    i64x4 = ir.VectorType(_I64, 4)
+
+    def centres(origin, origin_t, steps):
+        # float64(origin + step) + 1/2 for the four pixels.
+        o = _splat(builder, context.cast(builder, origin, origin_t, types.int64), i64x4)
+        x = builder.sitofp(builder.add(o, ir.Constant(i64x4, steps)), _D4)
+        return builder.fadd(x, ir.Constant(_D4, [0.5] * 4))
+
+    x = centres(args[-2], arg_types[-2], [0, 1, 0, 1])
+    y = centres(args[-1], arg_types[-1], [0, 0, 1, 1])
+    dx, dy = builder.fsub(x, b0), builder.fsub(y, b1)
+    l1 = builder.fadd(builder.fmul(b2, dx), builder.fmul(b3, dy))
+    l2 = builder.fadd(builder.fmul(b4, dx), builder.fmul(b5, dy))
+    l0 = builder.fsub(builder.fsub(ir.Constant(_D4, [1.0] * 4), l1), l2)
+    p = (builder.fmul(l0, iw0), builder.fmul(l1, iw1), builder.fmul(l2, iw2))
+    s = builder.fadd(builder.fadd(p[0], p[1]), p[2])
+    for k in range(3):
+        row = _row(context, builder, pw_t, pw, ir.Constant(_I64, k), types.int64, _D4)
+        builder.store(builder.fdiv(p[k], s), row, align=8)
+    return x, y, l0, l1, l2, s
+
+
+@intrinsic
+def _quad_coords(typingctx, b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, z0, z1, z2, qx, qy, pw,
+                 coord, f0):
+    if not (_c2d(pw, types.float64) and _c2d(coord, types.float32)):
+        return None
+    sig = types.void(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, z0, z1, z2, qx, qy, pw, coord, f0)
+
+    def codegen(context, builder, sig, args):
+        t = sig.args
+        x, y, _, l1, l2, s = _weights(context, builder, t[:9] + t[12:14],
+                                      args[:9] + args[12:14], t[14], args[14])
+        z0, z1, z2 = (_f64(context, builder, v, ty) for v, ty in zip(args[9:12], t[9:12]))
+        z = builder.fadd(builder.fadd(z0, builder.fmul(l1, builder.fsub(z1, z0))),
+                         builder.fmul(l2, builder.fsub(z2, z0)))
+        xy = builder.shuffle_vector(builder.fptrunc(x, _F4), builder.fptrunc(y, _F4),
+                                    ir.Constant(ir.VectorType(ir.IntType(32), 8), list(range(8))))
+        zw = builder.shuffle_vector(builder.fptrunc(z, _F4), builder.fptrunc(s, _F4),
+                                    ir.Constant(ir.VectorType(ir.IntType(32), 8), list(range(8))))
+        # Row m of the four: (x[m], y[m], z[m], w[m]).
+        rows = builder.shuffle_vector(xy, zw, ir.Constant(
+            ir.VectorType(ir.IntType(32), 16), [4 * c + m for m in range(4) for c in range(4)]))
+        dst = _row(context, builder, t[15], args[15], args[16], t[16],
+                   ir.VectorType(ir.FloatType(), 16))
+        builder.store(rows, dst, align=4)
         return context.get_dummy_value()
 
     return sig, codegen
@@ -386,6 +440,15 @@ def _quad_smooth_to_overload(pw, a0, a1, a2, out, o, step):
 def _quad_weights_overload(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw):
     def impl(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw):
         _quad_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw)
+
+    return impl
+
+
+@overload(quad_coords, inline="always")
+def _quad_coords_overload(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, z0, z1, z2, qx, qy, pw, coord,
+                          f0):
+    def impl(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, z0, z1, z2, qx, qy, pw, coord, f0):
+        _quad_coords(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, z0, z1, z2, qx, qy, pw, coord, f0)
 
     return impl
 
