@@ -113,8 +113,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=1024)
     ap.add_argument("--frames", type=int, default=7)
+    ap.add_argument("--sphere", type=int, nargs=2, default=(256, 128))
     args = ap.parse_args()
-    objects = standard_scene(args.size, textured=True)
+    objects = standard_scene(args.size, *args.sphere, textured=True)
 
     groups, total = profile_user(objects, args.size)
     print(f"user NumPy shader (1 thread): {total * 1e3:.0f} ms under the profiler")

@@ -105,10 +105,9 @@ def setup_triangles(position, triangles, state, fb_size):
     row, *out = spare.arrays if spare is not None else _setup_arrays(len(tris))
     T = _k.setup_triangles(*per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1,
                            row, *out)
-    X, Y, Z, IW, vid, area, bias, front, bbox, bary, src = (a[:T] for a in out)
+    X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src = (a[:T] for a in out)
     ntx, nty = -(-width // TILE), -(-height // TILE)
     start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)
-    prov = tris[src, 2]
     setup = TriangleSetup(X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, start,
                           tile_tris, ntx, nty, src)
     if spare is not None:
@@ -118,11 +117,11 @@ def setup_triangles(position, triangles, state, fb_size):
 
 def _setup_arrays(n):
     """Scratch and outputs of the setup kernel for up to n triangles (see its doc)."""
-    return (np.empty(n, np.int64), np.empty((n, 3), np.int64), np.empty((n, 3), np.int64),
-            np.empty((n, 3), np.float64), np.empty((n, 3), np.float64),
-            np.empty((n, 3), np.int64), np.empty(n, np.int64), np.empty((n, 3), np.int64),
-            np.empty(n, np.bool_), np.empty((n, 4), np.int32), np.empty((n, 6), np.float64),
-            np.empty(n, np.int64))
+    return (np.empty(_k.LANES, np.int64), np.empty((n, 3), np.int64),
+            np.empty((n, 3), np.int64), np.empty((n, 3), np.float64),
+            np.empty((n, 3), np.float64), np.empty((n, 3), np.int64), np.empty(n, np.int64),
+            np.empty(n, np.int64), np.empty((n, 3), np.int64), np.empty(n, np.bool_),
+            np.empty((n, 4), np.int32), np.empty((n, 6), np.float64), np.empty(n, np.int64))
 
 
 class _Spare:
@@ -142,7 +141,7 @@ class _Spare:
         spare = getattr(cls._local, "spare", None)
         if spare is not None and spare.busy:
             return None
-        if spare is None or len(spare.arrays[0]) < n:
+        if spare is None or len(spare.arrays[-1]) < n:
             spare = cls._local.spare = cls(n)
         spare.busy = True
         return spare

@@ -95,84 +95,100 @@ def _drawn(XV, YV, a, b, c, front_ccw, cull):
 
 @njit(cache=True, parallel=True, nogil=True)
 def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, row, X,
-                    Y, Z, IW, vid, area, bias, front, bbox, bary, src):
+                    Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src):
     """Triangle setup: facing, culling, bounding boxes, barycentric planes.
 
     Takes the per-vertex results of :func:`window_coords`. Only the triangles drawn (not
     degenerate, not culled) get a row, in primitive order; ``src`` gives each one's index in
     ``tris``. Returns T, the number drawn; rows 0 .. T - 1 of the outputs (arrays with at
-    least as many rows as ``tris``; ``row`` (N,) int64 is scratch) get:
+    least as many rows as ``tris``; ``row`` (LANES,) int64 is scratch) get:
 
     X, Y (T, 3) int64 fixed-point window coordinates (ccw order), Z (T, 3) float64 window
-    depth, IW (T, 3) float64 1/w_clip, vid (T, 3) vertex ids in that order, area (T,) int64
+    depth, IW (T, 3) float64 1/w_clip, vid (T, 3) vertex ids in that order, prov (T,) int64
+    the provoking vertex (the input triangle's last), area (T,) int64
     twice the fixed-point area (> 0), bias (T, 3) int64 fill-rule bias per edge, front (T,)
     bool, bbox (T, 4) int32 inclusive pixel box (x0, y0, x1, y1) clamped to the scissor
     [sx0, sx1) x [sy0, sy1) (empty: x0 > x1), bary (T, 6) float64 barycentric planes (see
     ``barycentrics``) and src (T,) int64.
     """
     N = tris.shape[0]
-    for t in prange(N):
-        _, drawn = _drawn(XV, YV, tris[t, 0], tris[t, 1], tris[t, 2], front_ccw, cull)
-        row[t] = 1 if drawn else 0
+    # Triangles in LANES blocks: how many each draws, then where its first one goes (row[k]).
+    size = (N + LANES - 1) // LANES
+    for k in prange(LANES):
+        count = 0
+        for n in range(k * size, min(N, (k + 1) * size)):
+            count += _drawn(XV, YV, tris[n, 0], tris[n, 1], tris[n, 2], front_ccw, cull)[1]
+        row[k] = count
     total = 0
-    for t in range(N):  # running count: row[n] - 1 is triangle n's row
-        total += row[t]
-        row[t] = total
-    for n in prange(N):
-        a, b, c = tris[n, 0], tris[n, 1], tris[n, 2]
-        a2, drawn = _drawn(XV, YV, a, b, c, front_ccw, cull)
-        if not drawn:
-            continue
-        t = row[n] - 1
-        src[t] = n
-        ccw = a2 > 0
-        front[t] = ccw == front_ccw
-        if not ccw:
-            # Store every triangle ccw: swap vertices 1 and 2.
-            a2 = -a2
-            b, c = c, b
-        vid[t, 0], vid[t, 1], vid[t, 2] = a, b, c
-        for k in range(3):
-            v = vid[t, k]
-            X[t, k] = XV[v]
-            Y[t, k] = YV[v]
-            Z[t, k] = zw[v]
-            IW[t, k] = iw[v]
-        for k in range(3):
-            p, q = vid[t, (k + 1) % 3], vid[t, (k + 2) % 3]
-            bias[t, k] = 0 if _owns_edge(XV[p], YV[p], XV[q], YV[q]) else 1
-        area[t] = a2
-        # Barycentric planes from the unsnapped window coordinates, as llvmpipe sets up its
-        # attribute planes: coverage is decided in fixed point, values are interpolated in
-        # floating point. l1 = bary[2] (x - x0) + bary[3] (y - y0), likewise l2, l0 = 1 - l1 - l2.
-        x0, y0 = xw[a], yw[a]
-        x1, y1 = xw[b], yw[b]
-        x2, y2 = xw[c], yw[c]
-        af = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
-        if af <= 0.0:
-            # Snapping gave the triangle an area its float coordinates lack (a degenerate
-            # filler at a T-junction, say): coverage is fixed point's, so keep it, with planes
-            # over the snapped coordinates (area a2 > 0).
-            x0, y0 = XV[a] / ONE, YV[a] / ONE
-            x1, y1 = XV[b] / ONE, YV[b] / ONE
-            x2, y2 = XV[c] / ONE, YV[c] / ONE
-            af = a2 / (ONE * ONE)
-        bary[t, 0] = x0
-        bary[t, 1] = y0
-        bary[t, 2] = (y2 - y0) / af
-        bary[t, 3] = (x0 - x2) / af
-        bary[t, 4] = (y0 - y1) / af
-        bary[t, 5] = (x1 - x0) / af
-        # Pixel centres px + 1/2 that can lie inside: ceil((min - HALF) / ONE) ...
-        mnx = min(XV[a], XV[b], XV[c])
-        mxx = max(XV[a], XV[b], XV[c])
-        mny = min(YV[a], YV[b], YV[c])
-        mxy = max(YV[a], YV[b], YV[c])
-        bbox[t, 0] = max(-((HALF - mnx) // ONE), sx0)
-        bbox[t, 1] = max(-((HALF - mny) // ONE), sy0)
-        bbox[t, 2] = min((mxx - HALF) // ONE, sx1 - 1)
-        bbox[t, 3] = min((mxy - HALF) // ONE, sy1 - 1)
+    for k in range(LANES):
+        total, row[k] = total + row[k], total
+    for k in prange(LANES):
+        t = row[k]
+        for n in range(k * size, min(N, (k + 1) * size)):
+            t += _setup_one(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, n,
+                            t, X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src)
     return total
+
+
+@njit(cache=True, inline="always")
+def _setup_one(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, n, t, X, Y, Z,
+               IW, vid, prov, area, bias, front, bbox, bary, src):
+    """Set up triangle n of ``tris`` into row t of the outputs if it is drawn; returns 1 if
+    it is, else 0."""
+    a, b, c = tris[n, 0], tris[n, 1], tris[n, 2]
+    a2, drawn = _drawn(XV, YV, a, b, c, front_ccw, cull)
+    if not drawn:
+        return 0
+    src[t] = n
+    prov[t] = c
+    ccw = a2 > 0
+    front[t] = ccw == front_ccw
+    if not ccw:
+        # Store every triangle ccw: swap vertices 1 and 2.
+        a2 = -a2
+        b, c = c, b
+    vid[t, 0], vid[t, 1], vid[t, 2] = a, b, c
+    for k in range(3):
+        v = vid[t, k]
+        X[t, k] = XV[v]
+        Y[t, k] = YV[v]
+        Z[t, k] = zw[v]
+        IW[t, k] = iw[v]
+    for k in range(3):
+        p, q = vid[t, (k + 1) % 3], vid[t, (k + 2) % 3]
+        bias[t, k] = 0 if _owns_edge(XV[p], YV[p], XV[q], YV[q]) else 1
+    area[t] = a2
+    # Barycentric planes from the unsnapped window coordinates, as llvmpipe sets up its
+    # attribute planes: coverage is decided in fixed point, values are interpolated in
+    # floating point. l1 = bary[2] (x - x0) + bary[3] (y - y0), likewise l2, l0 = 1 - l1 - l2.
+    x0, y0 = xw[a], yw[a]
+    x1, y1 = xw[b], yw[b]
+    x2, y2 = xw[c], yw[c]
+    af = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+    if af <= 0.0:
+        # Snapping gave the triangle an area its float coordinates lack (a degenerate
+        # filler at a T-junction, say): coverage is fixed point's, so keep it, with planes
+        # over the snapped coordinates (area a2 > 0).
+        x0, y0 = XV[a] / ONE, YV[a] / ONE
+        x1, y1 = XV[b] / ONE, YV[b] / ONE
+        x2, y2 = XV[c] / ONE, YV[c] / ONE
+        af = a2 / (ONE * ONE)
+    bary[t, 0] = x0
+    bary[t, 1] = y0
+    bary[t, 2] = (y2 - y0) / af
+    bary[t, 3] = (x0 - x2) / af
+    bary[t, 4] = (y0 - y1) / af
+    bary[t, 5] = (x1 - x0) / af
+    # Pixel centres px + 1/2 that can lie inside: ceil((min - HALF) / ONE) ...
+    mnx = min(XV[a], XV[b], XV[c])
+    mxx = max(XV[a], XV[b], XV[c])
+    mny = min(YV[a], YV[b], YV[c])
+    mxy = max(YV[a], YV[b], YV[c])
+    bbox[t, 0] = max(-((HALF - mnx) // ONE), sx0)
+    bbox[t, 1] = max(-((HALF - mny) // ONE), sy0)
+    bbox[t, 2] = min((mxx - HALF) // ONE, sx1 - 1)
+    bbox[t, 3] = min((mxy - HALF) // ONE, sy1 - 1)
+    return 1
 
 
 @njit(cache=True, inline="always")
