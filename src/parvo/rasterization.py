@@ -29,6 +29,8 @@ __all__ = ["TriangleSetup", "Quads", "setup_triangles", "rasterize", "resolve_vi
 
 SUBPIXEL_BITS = _k.SUBPIXEL_BITS
 TILE = _k.TILE
+# Draws of fewer triangles are set up on the calling thread (waking the pool costs more).
+SERIAL_SETUP_BELOW = 4096
 
 
 @dataclass
@@ -103,8 +105,8 @@ def setup_triangles(position, triangles, state, fb_size):
     per_vertex = _k.window_coords(position, float(vx), float(vy), float(vw), float(vh), zn, zf)
     spare = _Spare.take(len(tris))
     row, *out = spare.arrays if spare is not None else _setup_arrays(len(tris))
-    T = _k.setup_triangles(*per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1,
-                           row, *out)
+    kernel = _k.setup_triangles if len(tris) >= SERIAL_SETUP_BELOW else _k.setup_triangles_serial
+    T = kernel(*per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1, row, *out)
     X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src = (a[:T] for a in out)
     ntx, nty = -(-width // TILE), -(-height // TILE)
     start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)
