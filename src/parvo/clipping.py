@@ -57,14 +57,6 @@ class ClipResult:
     n_outside: int
 
 
-def _plane_distances(p, g):
-    """Signed distances (V, 7) of clip positions to the clip planes (>= 0 is inside)."""
-    x, y, z, w = (p[..., i] for i in range(4))
-    return np.stack(
-        [w - W_EPSILON, z + w, w - z, g * w + x, g * w - x, g * w + y, g * w - y], axis=-1
-    )
-
-
 def clip_triangles(position, varyings, modes, triangles, viewport):
     """Clip triangles to the view volume.
 
@@ -93,74 +85,24 @@ def clip_triangles(position, varyings, modes, triangles, viewport):
     if len(to_clip) == 0:
         return ClipResult(position, varyings, triangles[keep], keep, n_nonfinite, 0, n_outside)
 
-    new_pos, new_var, new_tris, new_src = [], [], [], []
-    base = len(position)
-    pos64 = position.astype(np.float64)
-    var64 = varyings.astype(np.float64)
-    flat_cols = modes == FLAT
-    nop_cols = modes == NOPERSPECTIVE
-    for t in to_clip:
-        ids = triangles[t]
-        poly_p = [pos64[i] for i in ids]
-        poly_v = [var64[i].copy() for i in ids]
-        # Flat varyings take the provoking (last) vertex's value over the whole polygon.
-        poly_v = [_set_flat(v, var64[ids[2]], flat_cols) for v in poly_v]
-        for plane in range(7):
-            if not poly_p:
-                break
-            poly_p, poly_v = _clip_polygon(poly_p, poly_v, plane, g, nop_cols)
-        if len(poly_p) < 3:
-            continue
-        k = len(poly_p)
-        start = base + sum(len(p) for p in new_pos)
-        new_pos.append(np.array(poly_p))
-        new_var.append(np.array(poly_v).reshape(k, -1))
-        # Fan from the polygon's last vertex, so each sub-triangle keeps the original order.
-        for j in range(k - 2):
-            new_tris.append((start + j, start + j + 1, start + k - 1))
-            new_src.append(t)
+    # Each polygon clipped in float64 (_kernels.clip.clip_polygons): counted, then written.
+    flat, nop = modes == FLAT, modes == NOPERSPECTIVE
+    args = (position, varyings, flat, nop, triangles, to_clip, g, W_EPSILON, len(position))
+    nv, nt = _k.clip_polygons(*args, np.empty((0, 4)), np.empty((0, varyings.shape[1])),
+                              np.empty((0, 3), np.int64), np.empty(0, np.int64))
+    new_pos, new_var = np.empty((nv, 4)), np.empty((nv, varyings.shape[1]))
+    new_tris, new_src = np.empty((nt, 3), np.int64), np.empty(nt, np.int64)
+    _k.clip_polygons(*args, new_pos, new_var, new_tris, new_src)
 
     n_clipped = len(to_clip)
-    if not new_pos:
+    if nt == 0:
         return ClipResult(position, varyings, triangles[keep], keep, n_nonfinite, n_clipped,
                           n_outside)
-    all_pos = np.concatenate([position, np.concatenate(new_pos).astype(np.float32)])
-    all_var = np.concatenate([varyings, np.concatenate(new_var).astype(np.float32)])
-    tris = np.concatenate([triangles[keep], np.array(new_tris, dtype=np.int64)])
-    src = np.concatenate([keep, np.array(new_src, dtype=np.int64)])
+    all_pos = np.concatenate([position, new_pos.astype(np.float32)])
+    all_var = np.concatenate([varyings, new_var.astype(np.float32)])
+    tris = np.concatenate([triangles[keep], new_tris])
+    src = np.concatenate([keep, new_src])
     # Keep primitive order: GL draws the pieces of triangle t where t would be drawn.
     order = np.argsort(src, kind="stable")
     return ClipResult(all_pos, all_var, tris[order], src[order], n_nonfinite, n_clipped,
                       n_outside)
-
-
-def _set_flat(v, provoking, flat_cols):
-    v[flat_cols] = provoking[flat_cols]
-    return v
-
-
-def _clip_polygon(poly_p, poly_v, plane, g, nop_cols):
-    """One Sutherland-Hodgman pass of a convex polygon against one plane."""
-    d = [_plane_distances(p, g)[plane] for p in poly_p]
-    out_p, out_v = [], []
-    n = len(poly_p)
-    for i in range(n):
-        j = (i + 1) % n
-        if d[i] >= 0:
-            out_p.append(poly_p[i])
-            out_v.append(poly_v[i])
-        if (d[i] >= 0) != (d[j] >= 0):
-            # Interpolate from the inside end to the outside end (watertight, see above).
-            a, b = (i, j) if d[i] >= 0 else (j, i)
-            t = d[a] / (d[a] - d[b])
-            p = poly_p[a] + t * (poly_p[b] - poly_p[a])
-            v = poly_v[a] + t * (poly_v[b] - poly_v[a])
-            if nop_cols.any():
-                # Window-space parameter of the same point, for noperspective varyings.
-                wa, wb = poly_p[a][3], poly_p[b][3]
-                den = (1 - t) * wa + t * wb  # the new vertex's w: 0 only on the w = 0 plane
-                s = t * wb / den if den != 0 else t
-                v[nop_cols] = poly_v[a][nop_cols] + s * (poly_v[b][nop_cols] - poly_v[a][nop_cols])
-            out_p.append(p)
-            out_v.append(v)
-    return out_p, out_v

@@ -16,8 +16,7 @@ SERIAL_BELOW = 1 << 17
 @njit(cache=True, inline="always")
 def _outcode(pos, v, g, w_eps):
     """Bit k set: vertex v is outside clip plane k (w > eps, -w <= z <= w, |x|, |y| <= g w),
-    in the order of the columns of ``parvo.clipping._plane_distances``; -1 if a coordinate is
-    not finite."""
+    in the order of the planes of ``_distance``; -1 if a coordinate is not finite."""
     x, y, z, w = (np.float64(pos[v, 0]), np.float64(pos[v, 1]), np.float64(pos[v, 2]),
                   np.float64(pos[v, 3]))
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z) and math.isfinite(w)):
@@ -94,3 +93,106 @@ def classify_triangles(pos, g, w_eps, tris):
     if pos.shape[0] + tris.shape[0] < SERIAL_BELOW:
         return _classify_serial(pos, g, w_eps, tris)
     return _classify_parallel(pos, g, w_eps, tris)
+
+
+# A polygon can gain a vertex per edge that crosses a plane: at most 3 * 2**7 vertices after
+# the seven planes (a convex one gains at most one a plane).
+MAX_POLYGON = 3 * 2 ** 7
+
+
+@njit(cache=True, inline="always")
+def _distance(P, s, i, plane, g, w_eps):
+    """Signed distance of polygon vertex P[s, i] to clip plane ``plane`` (>= 0 inside): the
+    planes w = eps, z = -w, z = w, x = -g w, x = g w, y = -g w, y = g w."""
+    x, y, z, w = P[s, i, 0], P[s, i, 1], P[s, i, 2], P[s, i, 3]
+    if plane == 0:
+        return w - w_eps
+    if plane == 1:
+        return z + w
+    if plane == 2:
+        return w - z
+    if plane == 3:
+        return g * w + x
+    if plane == 4:
+        return g * w - x
+    if plane == 5:
+        return g * w + y
+    return g * w - y
+
+
+@njit(cache=True)
+def _clip_pass(P, V, s, n, plane, g, w_eps, nop, d):
+    """One Sutherland-Hodgman pass of polygon s (n vertices) of P, V against ``plane``, into
+    polygon 1 - s; returns its vertex count. New points go from the inside end of the edge
+    towards the outside end; noperspective columns (``nop``) use the window-space parameter."""
+    o = 1 - s
+    K = V.shape[2]
+    for i in range(n):
+        d[i] = _distance(P, s, i, plane, g, w_eps)
+    m = 0
+    for i in range(n):
+        j = (i + 1) % n
+        if d[i] >= 0:
+            P[o, m] = P[s, i]
+            V[o, m] = V[s, i]
+            m += 1
+        if (d[i] >= 0) != (d[j] >= 0):
+            a, b = (i, j) if d[i] >= 0 else (j, i)
+            t = d[a] / (d[a] - d[b])
+            for c in range(4):
+                P[o, m, c] = P[s, a, c] + t * (P[s, b, c] - P[s, a, c])
+            for c in range(K):
+                V[o, m, c] = V[s, a, c] + t * (V[s, b, c] - V[s, a, c])
+            wa, wb = P[s, a, 3], P[s, b, 3]
+            den = (1 - t) * wa + t * wb  # the new vertex's w: 0 only on the w = 0 plane
+            sw = t * wb / den if den != 0 else t
+            for c in range(K):
+                if nop[c]:
+                    V[o, m, c] = V[s, a, c] + sw * (V[s, b, c] - V[s, a, c])
+            m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
+def clip_polygons(pos, var, flat, nop, tris, to_clip, g, w_eps, base, out_pos, out_var, out_tri,
+                  out_src):
+    """Clip triangles ``to_clip`` of ``tris`` against the seven planes (Sutherland-Hodgman,
+    in float64) and fan each polygon left from its last vertex.
+
+    Flat columns (``flat``) take the provoking (last) vertex's value over the polygon. Each
+    polygon's vertices go to the next rows of out_pos (M, 4) and out_var (M, K) float64, its
+    triangles to out_tri (N, 3) (vertex ids from ``base``, the row of out_pos[0]) with their
+    source triangle in out_src (N,). Empty outputs (no rows) only count. Returns (M, N).
+    """
+    K = var.shape[1]
+    P = np.empty((2, MAX_POLYGON, 4))
+    V = np.empty((2, MAX_POLYGON, K))
+    d = np.empty(MAX_POLYGON)
+    write = out_pos.shape[0] > 0
+    nv = nt = 0
+    for t in to_clip:
+        for i in range(3):
+            v = tris[t, i]
+            for c in range(4):
+                P[0, i, c] = pos[v, c]
+            for c in range(K):
+                V[0, i, c] = var[tris[t, 2] if flat[c] else v, c]
+        n, s = 3, 0
+        for plane in range(7):
+            if n == 0:
+                break
+            n = _clip_pass(P, V, s, n, plane, g, w_eps, nop, d)
+            s = 1 - s
+        if n < 3:
+            continue
+        if write:
+            out_pos[nv:nv + n] = P[s, :n]
+            out_var[nv:nv + n] = V[s, :n]
+            for j in range(n - 2):
+                out_tri[nt + j, 0] = base + nv + j
+                out_tri[nt + j, 1] = base + nv + j + 1
+                out_tri[nt + j, 2] = base + nv + n - 1
+                out_src[nt + j] = t
+        nv += n
+        nt += n - 2
+    return nv, nt
