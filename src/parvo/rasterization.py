@@ -105,8 +105,11 @@ def setup_triangles(position, triangles, state, fb_size):
     per_vertex = _k.window_coords(position, float(vx), float(vy), float(vw), float(vh), zn, zf)
     spare = _Spare.take(len(tris))
     row, *out = spare.arrays if spare is not None else _setup_arrays(len(tris))
-    kernel = _k.setup_triangles if len(tris) >= SERIAL_SETUP_BELOW else _k.setup_triangles_serial
-    T = kernel(*per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1, row, *out)
+    args = (*per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1, row, *out)
+    if len(tris) >= SERIAL_SETUP_BELOW:
+        T = _k.setup_triangles(*args)
+    else:
+        T = _on_one_thread(_k.setup_triangles, args)
     X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src = (a[:T] for a in out)
     ntx, nty = -(-width // TILE), -(-height // TILE)
     start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)
@@ -115,6 +118,19 @@ def setup_triangles(position, triangles, state, fb_size):
     if spare is not None:
         weakref.finalize(setup, spare.release)  # its arrays are free again with it
     return setup
+
+
+def _on_one_thread(kernel, args):
+    """A parallel kernel run on the calling thread alone: for small work, for which waking
+    the pool's threads (0.1-0.4 ms each time here) costs more than the work."""
+    import numba
+
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return kernel(*args)
+    finally:
+        numba.set_num_threads(threads)
 
 
 def _setup_arrays(n):

@@ -133,8 +133,10 @@ def _clip_pass(P, V, s, n, plane, g, w_eps, nop, d):
     for i in range(n):
         j = (i + 1) % n
         if d[i] >= 0:
-            P[o, m] = P[s, i]
-            V[o, m] = V[s, i]
+            for c in range(4):
+                P[o, m, c] = P[s, i, c]
+            for c in range(K):
+                V[o, m, c] = V[s, i, c]
             m += 1
         if (d[i] >= 0) != (d[j] >= 0):
             a, b = (i, j) if d[i] >= 0 else (j, i)
@@ -186,8 +188,11 @@ def clip_polygons(pos, var, flat, nop, tris, to_clip, g, w_eps, base, out_pos, o
         if n < 3:
             continue
         if write:
-            out_pos[nv:nv + n] = P[s, :n]
-            out_var[nv:nv + n] = V[s, :n]
+            for i in range(n):
+                for c in range(4):
+                    out_pos[nv + i, c] = P[s, i, c]
+                for c in range(K):
+                    out_var[nv + i, c] = V[s, i, c]
             for j in range(n - 2):
                 out_tri[nt + j, 0] = base + nv + j
                 out_tri[nt + j, 1] = base + nv + j + 1

@@ -96,24 +96,6 @@ def _drawn(XV, YV, a, b, c, front_ccw, cull):
 @njit(cache=True, parallel=True, nogil=True)
 def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, row, X,
                     Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src):
-    """Triangle setup: facing, culling, bounding boxes, barycentric planes (see
-    :func:`setup_triangles_serial`, the same on the calling thread, for small draws)."""
-    return _setup(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, row, X, Y,
-                  Z, IW, vid, prov, area, bias, front, bbox, bary, src)
-
-
-@njit(cache=True, nogil=True, _nrt=False)  # no reference counts for the inlined helpers
-def setup_triangles_serial(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1,
-                           row, X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src):
-    """:func:`setup_triangles` on the calling thread: waking the pool's threads costs more
-    than a small draw's setup."""
-    return _setup(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, row, X, Y,
-                  Z, IW, vid, prov, area, bias, front, bbox, bary, src)
-
-
-@njit(cache=True, inline="always")
-def _setup(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, row, X, Y, Z, IW,
-           vid, prov, area, bias, front, bbox, bary, src):
     """Triangle setup: facing, culling, bounding boxes, barycentric planes.
 
     Takes the per-vertex results of :func:`window_coords`. Only the triangles drawn (not
