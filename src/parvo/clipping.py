@@ -57,6 +57,18 @@ class ClipResult:
     n_outside: int
 
 
+_IDENTITY = [np.arange(0)]
+
+
+def _identity(n):
+    """np.arange(n), kept from draw to draw (a 1M-triangle draw's takes about 2 ms to make):
+    the ``source`` of a draw that clips nothing, which the pipeline only reads."""
+    a = _IDENTITY[0]
+    if len(a) < n:
+        a = _IDENTITY[0] = np.arange(n)
+    return a[:n]
+
+
 def clip_triangles(position, varyings, modes, triangles, viewport):
     """Clip triangles to the view volume.
 
@@ -79,7 +91,7 @@ def clip_triangles(position, varyings, modes, triangles, viewport):
     counts = _k.count_classes(cls)
     n_nonfinite, n_outside = int(counts[_k.NONFINITE]), int(counts[_k.OUTSIDE])
     if counts[_k.INSIDE] == len(triangles):
-        return ClipResult(position, varyings, triangles, np.arange(len(triangles)), 0, 0, 0)
+        return ClipResult(position, varyings, triangles, _identity(len(triangles)), 0, 0, 0)
     keep = np.flatnonzero(cls == _k.INSIDE)
     to_clip = np.flatnonzero(cls == _k.CROSSING)
     if len(to_clip) == 0:
