@@ -85,13 +85,13 @@ def write_visible(color, qx, qy, qmask, q0, q1, rgba, old, cmask, clamp):
                 x, y = qx[q] + (k & 1), qy[q] + (k >> 1)
                 if x < W and y < H:
                     f = 4 * i + k
-                    if every and keep and clamp:
+                    if every and clamp:
                         # The usual write, its four channels at once.
-                        px, src, dst = color[y, x], rgba[f], old[f]
+                        if keep:
+                            for c in range(4):
+                                old[f, c] = color[y, x, c]
                         for c in range(4):
-                            dst[c] = px[c]
-                        for c in range(4):
-                            px[c] = _clamp01(src[c])
+                            color[y, x, c] = _clamp01(rgba[f, c])
                         continue
                     for c in range(4):
                         if every or cmask[c]:
