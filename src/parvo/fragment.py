@@ -53,6 +53,12 @@ class Fragments(Inputs):
         self.discarded |= m
 
 
+def colour_error(n, got):
+    """The error for a fragment shader that returned ``got`` for n fragments."""
+    return ShaderError(f"the fragment shader must return a numeric ({n}, 4) RGBA or ({n}, 3) "
+                       f"RGB array (one colour per fragment), got {got}")
+
+
 def run_fragment_shader(program, fragments, uniforms):
     """Call the fragment shader; return ``(F, 4)`` float32 RGBA and the discard mask.
 
@@ -71,10 +77,7 @@ def run_fragment_shader(program, fragments, uniforms):
     if rgba is None or rgba.ndim != 2 or rgba.shape[0] != n or rgba.shape[1] not in (3, 4) \
             or rgba.dtype.kind not in "fiub":
         got = "None" if rgba is None else f"dtype {rgba.dtype} and shape {rgba.shape}"
-        raise ShaderError(
-            f"the fragment shader must return a numeric ({n}, 4) RGBA or ({n}, 3) RGB array "
-            f"(one colour per fragment), got {got}"
-        )
+        raise colour_error(n, got)
     if rgba.shape[1] == 3:
         rgba = np.concatenate([rgba, np.ones((n, 1), rgba.dtype)], axis=1)
     return np.ascontiguousarray(rgba, dtype=np.float32), discarded

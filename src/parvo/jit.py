@@ -155,10 +155,9 @@ def compile_fragment_shader(program, fragments, uniforms):
     ret = program.fragment.overloads[sig].signature.return_type
     if not (isinstance(ret, types.Array) and ret.ndim == 2
             and isinstance(ret.dtype, (types.Number, types.Boolean))):
-        n = len(fragments.helper)
-        raise ShaderError(
-            f"the fragment shader must return a numeric ({n}, 4) RGBA or ({n}, 3) RGB array "
-            f"(one colour per fragment), got {ret}")
+        from .fragment import colour_error
+
+        raise colour_error(len(fragments.helper), ret)
 
 
 def run_compiled_fragment_shader(program, fragments, uniforms):

@@ -16,7 +16,7 @@ import numpy as np
 from .assembly import assemble_triangles
 from .clipping import clip_triangles
 from .errors import ParvoError, ShaderError, ShapeError
-from .fragment import BUILTINS, Fragments, run_fragment_shader
+from .fragment import BUILTINS, Fragments, colour_error, run_fragment_shader
 from .framebuffer import Framebuffer
 from .interpolation import frag_coords, interpolate
 from .jit import compile_fragment_shader, fragment_inputs, uniform_inputs
@@ -266,24 +266,14 @@ def _shade_visible_compiled(ctx, quads, framebuffer, state, save):
                               clamp=False)
 
     try:
-        if threads == 1:
-            run(0)
-        else:
-            from concurrent.futures import wait
-
-            futures = [thread_pool(threads).submit(run, lane) for lane in range(threads)]
-            wait(futures)
-            for f in futures:
-                f.result()
+        _each(run, range(threads), threads)
     except BaseException:
         undo()
         raise
     if status[0] == _chunks.BAD_SHAPE:
         undo()
         n = 4 * (min((status[3] + 1) * chunk, nq) - status[3] * chunk)
-        raise ShaderError(
-            f"the fragment shader must return a numeric ({n}, 4) RGBA or ({n}, 3) RGB array "
-            f"(one colour per fragment), got shape ({status[1]}, {status[2]})")
+        raise colour_error(n, f"shape ({status[1]}, {status[2]})")
     if status[0] == _chunks.DISCARDED:
         undo()
         return False
@@ -433,16 +423,20 @@ def _shade(ctx, quads, covered, emit, stop=None, coords=True):
         emit(q0, q1, out, discarded, coord if coords else None)
 
     starts = range(0, len(quads), CHUNK_QUADS)
-    threads = _shader_threads(len(starts), program)
-    if threads == 1:
-        for q0 in starts:
-            chunk(q0)
-    else:
-        # Every chunk has ended (the rest skipped after an error) before the first error is
-        # raised, so that nothing writes after it.
-        from concurrent.futures import wait
+    threads = _shader_threads(len(starts), program)  # read by shade()
+    _each(chunk, starts, threads)
 
-        futures = [thread_pool(threads).submit(chunk, q0) for q0 in starts]
-        wait(futures)
-        for f in futures:
-            f.result()
+
+def _each(work, items, threads):
+    """work(item) for every item, on ``threads`` of the pool (or this thread for 1). Every
+    call has ended before the first error is raised, so that nothing writes after it."""
+    if threads == 1:
+        for item in items:
+            work(item)
+        return
+    from concurrent.futures import wait
+
+    futures = [thread_pool(threads).submit(work, item) for item in items]
+    wait(futures)
+    for f in futures:
+        f.result()
