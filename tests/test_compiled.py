@@ -264,6 +264,44 @@ def test_vector_operations_are_their_scalar_definitions():
         assert got_acc.tobytes() == want_acc.tobytes()
 
 
+def test_packing_a_quads_covered_pixels_is_the_scalar_definition():
+    # The covered pixels of a quad are appended to structure-of-arrays buffers with masked
+    # compress stores: in pixel order, nothing written past them, for every coverage mask.
+    from numba import njit
+
+    from parvo._kernels import simd
+
+    @njit
+    def pack(pw, a, out, acc, channels, pixels, at, bits):
+        simd.quad_smooth_packed(pw, a[0], a[1], a[2], out, 1, at, bits)
+        simd.pack_channels(acc, bits, channels, at)
+        simd.pack_pixels(37, 1022, bits, pixels, at)
+
+    rng = np.random.default_rng(8)
+    for bits in range(16):
+        pw = rng.normal(size=(3, 4))
+        a = rng.normal(size=3).astype(np.float32)
+        acc = rng.normal(size=(4, 4)) * 1e3
+        at = int(rng.integers(0, 5))
+        bufs = [np.full((3, 12), -7.0, np.float32), np.full((4, 12), -7.0, np.float32),
+                np.full((2, 12), -7, np.int64)]
+        got, want = [b.copy() for b in bufs], [b.copy() for b in bufs]
+        pack(pw, a, got[0], acc, got[1], got[2], at, bits)
+        simd.quad_smooth_packed(pw, a[0], a[1], a[2], want[0], 1, at, bits)
+        simd.pack_channels(acc, bits, want[1], at)
+        simd.pack_pixels(37, 1022, bits, want[2], at)
+        for g, w in zip(got, want):
+            assert g.tobytes() == w.tobytes()
+        covered = [m for m in range(4) if bits >> m & 1]
+        n = len(covered)
+        assert got[0][1, at:at + n].tolist() == [
+            np.float32(pw[0, m] * a[0] + pw[1, m] * a[1] + pw[2, m] * a[2]) for m in covered]
+        assert np.array_equal(got[1][:, at:at + n], acc[covered].T.astype(np.float32))
+        assert got[2][:, at:at + n].tolist() == [[37 + (m & 1) for m in covered],
+                                                 [1022 + (m >> 1) for m in covered]]
+        assert (got[1][:, at + n:] == -7).all() and (got[0][[0, 2]] == -7).all()
+
+
 def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():
     # A LINEAR level with both axes repeating and power-of-two sizes is filtered with the
     # quad's four fragments as vector lanes: the bits of the plain definition and of the

@@ -20,10 +20,11 @@ from numba.extending import overload
 
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01, fill_row
-from .raster import block_ids, quad_mask
+from .raster import TILE, block_ids, quad_mask
 from .sampling import (filters_in_lanes, footprint_lod, sample_fragment, sample_quad,
                        sample_quad_in_lanes)
-from .simd import quad_smooth, quad_weights
+from .simd import (pack_channels, pack_pixels, quad_smooth, quad_smooth_packed,
+                   quad_weights)
 
 # Bands of BAND rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets
 # work from the whole height of the image (the costly rows are rarely spread evenly), while a
@@ -59,10 +60,10 @@ def sampler_tag(sampler):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bary, front, var,
-                  cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
-                  base_color, specular, emission, ambient, kind, position, to_light,
-                  spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
+def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vid, prov, bary,
+                  front, var, cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes,
+                  tparams, tborder, base_color, specular, emission, ambient, kind, position,
+                  to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
                   phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
                   clear, counts):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
@@ -111,10 +112,11 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, IW, vid, prov, bar
             for by in range(band * BAND, min(nby, (band + 1) * BAND)):
                 if len(clear):
                     _clear_row(by, clear, color)
-                q, count = _gather_row(program, sampler, by, vis, IW, vid, prov, bary, front,
-                                       var, cols, flat, textured, tdata, toffs, tws, ths,
-                                       tlevels, tcodes, tparams, tborder, base_color, two_sided,
-                                       ids, st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S)
+                q, count = _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov,
+                                       bary, front, var, cols, flat, textured, tdata, toffs,
+                                       tws, ths, tlevels, tcodes, tparams, tborder,
+                                       base_color, two_sided, ids, st, pw, Q, use, acc, P,
+                                       Nn, B, SG, XY, D, S)
                 nq += q
                 nf += count
                 _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind,
@@ -234,10 +236,9 @@ def _light_points_typer(kernel, *args):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def _gather_row(program, sampler, by, vis, IW, vid, prov, bary, front, var, cols, flat,
-                textured, tdata,
-                toffs, tws, ths, tlevels, tcodes, tparams, tborder, base_color, two_sided, ids,
-                st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S):
+def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, front, var, cols,
+                flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
+                base_color, two_sided, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
     buffers (B base colour, XY pixel; PHONG: P position, Nn normal, SG normal sign; GOURAUD:
     D, S the light of the fragment's side).
@@ -254,98 +255,109 @@ def _gather_row(program, sampler, by, vis, IW, vid, prov, bary, front, var, cols
     nq = 0
     count = 0
     qy = 2 * by
-    for bx in range(nbx):
-        qx = 2 * bx
-        block_ids(vis, qx, qy, ids)
-        for k in range(4):
-            bits = quad_mask(ids, k)
-            if bits == 0:
-                continue
-            t = ids[k]
-            nq += 1
-            v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
-            # Perspective-correct weights at the quad's four pixels (interpolate_quads'
-            # arithmetic, the four pixels as vector lanes).
-            quad_weights(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4],
-                         bary[t, 5], IW[t, 0], IW[t, 1], IW[t, 2], qx, qy, pw)
-            if textured:
-                # Texture coordinates as sample_2d reads them: float64 of float32.
-                for c in range(2):
-                    quad_smooth(pw, var[v0, cu + c], var[v1, cu + c], var[v2, cu + c], Q, c)
-                for m in range(4):
-                    st[m, 0], st[m, 1] = Q[0, m], Q[1, m]
-                lam_q, n_q, ms_q, mt_q = footprint_lod(
-                    st[1, 0] - st[0, 0], st[1, 1] - st[0, 1], st[2, 0] - st[0, 0],
-                    st[2, 1] - st[0, 1], wb, hb, max_aniso)
-            if program == GOURAUD:
-                # The light of the quad's side (np.where(front_facing, front light, back
-                # light)): diffuse in rows 2-4 of Q, specular in rows 5-7.
-                c2, c5 = (cols[3], cols[4]) if front[t] else (cols[5], cols[6])
-            else:
-                # The eye position in rows 2-4, the normal in rows 5-7 (faceted: no normal).
-                c2, c5 = cp, cn
-            if program != UNLIT and not (program == GOURAUD and flat):
-                for c in range(3):
-                    quad_smooth(pw, var[v0, c2 + c], var[v1, c2 + c], var[v2, c2 + c], Q, 2 + c)
-                    if not faceted:
-                        quad_smooth(pw, var[v0, c5 + c], var[v1, c5 + c], var[v2, c5 + c], Q,
-                                    5 + c)
-            quad_sampled = textured and n_q <= 1
-            if quad_sampled:
-                # One isotropic footprint for the quad: its covered fragments sampled together.
-                for m in range(4):
-                    use[m] = bits >> m & 1 == 1
-                _sample_quad_by(sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams,
-                                tborder, st, use, lam_q, 0.0, acc)
-            if faceted:
-                # One-sided: back faces keep their outward normal (faceted_fragment).
-                sign = -_ONE if (not two_sided and not front[t]) else _ONE
-            else:
-                sign = -_ONE if (two_sided and not front[t]) else _ONE
-            for m in range(k, 4):
-                if not bits >> m & 1:
+    row = qy // TILE * ntx
+    for tx in range(ntx):
+        if start[row + tx] == start[row + tx + 1]:
+            continue  # a tile no triangle of the draw touches: vis is -1 throughout
+        for bx in range(tx * (TILE // 2), min(nbx, (tx + 1) * (TILE // 2))):
+            qx = 2 * bx
+            block_ids(vis, qx, qy, ids)
+            for k in range(4):
+                bits = quad_mask(ids, k)
+                if bits == 0:
                     continue
+                t = ids[k]
+                nq += 1
+                v0, v1, v2, vp = vid[t, 0], vid[t, 1], vid[t, 2], prov[t]
+                # Perspective-correct weights at the quad's four pixels (interpolate_quads'
+                # arithmetic, the four pixels as vector lanes).
+                quad_weights(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4],
+                             bary[t, 5], IW[t, 0], IW[t, 1], IW[t, 2], qx, qy, pw)
+                if textured:
+                    # Texture coordinates as sample_2d reads them: float64 of float32.
+                    for c in range(2):
+                        quad_smooth(pw, var[v0, cu + c], var[v1, cu + c], var[v2, cu + c], Q, c)
+                    for m in range(4):
+                        st[m, 0], st[m, 1] = Q[0, m], Q[1, m]
+                    lam_q, n_q, ms_q, mt_q = footprint_lod(
+                        st[1, 0] - st[0, 0], st[1, 1] - st[0, 1], st[2, 0] - st[0, 0],
+                        st[2, 1] - st[0, 1], wb, hb, max_aniso)
+                # The covered fragments' varyings, packed into the row's buffers in pixel
+                # order (faceted: the position of all four, for the derivatives).
+                n = (bits & 1) + (bits >> 1 & 1) + (bits >> 2 & 1) + (bits >> 3)
                 if faceted:
-                    # n = dFdx(p) x dFdy(p) (fine), as np.cross computes it.
-                    r0, r1 = (0, 1) if m < 2 else (2, 3)
-                    c0, c1 = (0, 2) if (m & 1) == 0 else (1, 3)
-                    ax, ay, az = (Q[2, r1] - Q[2, r0], Q[3, r1] - Q[3, r0],
-                                  Q[4, r1] - Q[4, r0])
-                    bx, by_, bz = (Q[2, c1] - Q[2, c0], Q[3, c1] - Q[3, c0],
-                                   Q[4, c1] - Q[4, c0])
                     for c in range(3):
-                        P[c, count] = Q[2 + c, m]
-                    Nn[0, count] = ay * bz - az * by_
-                    Nn[1, count] = az * bx - ax * bz
-                    Nn[2, count] = ax * by_ - ay * bx
+                        quad_smooth(pw, var[v0, cp + c], var[v1, cp + c], var[v2, cp + c], Q,
+                                    2 + c)
                 elif program == PHONG or program == TOON or program == GOOCH:
                     for c in range(3):
-                        P[c, count] = Q[2 + c, m]
-                        Nn[c, count] = Q[5 + c, m]
+                        quad_smooth_packed(pw, var[v0, cp + c], var[v1, cp + c],
+                                           var[v2, cp + c], P, c, count, bits)
+                        quad_smooth_packed(pw, var[v0, cn + c], var[v1, cn + c],
+                                           var[v2, cn + c], Nn, c, count, bits)
                 elif program == GOURAUD:
+                    # The light of the quad's side (np.where(front_facing, front light, back
+                    # light)): diffuse into D, specular into S.
+                    cd, cs = (cols[3], cols[4]) if front[t] else (cols[5], cols[6])
                     for c in range(3):
                         if flat:
-                            D[c, count] = var[vp, c2 + c]
-                            S[c, count] = var[vp, c5 + c]
+                            d, sp = var[vp, cd + c], var[vp, cs + c]
+                            for j in range(4):
+                                D[c, count + j], S[c, count + j] = d, sp
                         else:
-                            D[c, count] = Q[2 + c, m]
-                            S[c, count] = Q[5 + c, m]
-                if quad_sampled:
-                    for c in range(4):
-                        B[c, count] = np.float32(acc[m, c])
+                            quad_smooth_packed(pw, var[v0, cd + c], var[v1, cd + c],
+                                               var[v2, cd + c], D, c, count, bits)
+                            quad_smooth_packed(pw, var[v0, cs + c], var[v1, cs + c],
+                                               var[v2, cs + c], S, c, count, bits)
+                if textured and n_q <= 1:
+                    # One isotropic footprint for the quad: its covered fragments sampled
+                    # together.
+                    for m in range(4):
+                        use[m] = bits >> m & 1 == 1
+                    _sample_quad_by(sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams,
+                                    tborder, st, use, lam_q, 0.0, acc)
+                    pack_channels(acc, bits, B, count)
                 elif textured:
-                    a0, a1, a2, a3 = _sample_fragment_by(
-                        sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder,
-                        st[m, 0], st[m, 1], lam_q, n_q, ms_q, mt_q, 0.0)
-                    B[0, count], B[1, count] = np.float32(a0), np.float32(a1)
-                    B[2, count], B[3, count] = np.float32(a2), np.float32(a3)
+                    j = count
+                    for m in range(4):
+                        if bits >> m & 1:
+                            a0, a1, a2, a3 = _sample_fragment_by(
+                                sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams,
+                                tborder, st[m, 0], st[m, 1], lam_q, n_q, ms_q, mt_q, 0.0)
+                            B[0, j], B[1, j] = np.float32(a0), np.float32(a1)
+                            B[2, j], B[3, j] = np.float32(a2), np.float32(a3)
+                            j += 1
                 else:
                     for c in range(4):
-                        B[c, count] = base_color[c]
-                SG[count] = sign
-                XY[0, count] = qx + (m & 1)
-                XY[1, count] = qy + (m >> 1)
-                count += 1
+                        for j in range(4):
+                            B[c, count + j] = base_color[c]
+                if faceted:
+                    # One-sided: back faces keep their outward normal (faceted_fragment).
+                    sign = -_ONE if (not two_sided and not front[t]) else _ONE
+                else:
+                    sign = -_ONE if (two_sided and not front[t]) else _ONE
+                for j in range(4):
+                    SG[count + j] = sign
+                pack_pixels(qx, qy, bits, XY, count)
+                if faceted:
+                    j = count
+                    for m in range(4):
+                        if not bits >> m & 1:
+                            continue
+                        # n = dFdx(p) x dFdy(p) (fine), as np.cross computes it.
+                        r0, r1 = (0, 1) if m < 2 else (2, 3)
+                        c0, c1 = (0, 2) if (m & 1) == 0 else (1, 3)
+                        ax, ay, az = (Q[2, r1] - Q[2, r0], Q[3, r1] - Q[3, r0],
+                                      Q[4, r1] - Q[4, r0])
+                        bx_, by_, bz = (Q[2, c1] - Q[2, c0], Q[3, c1] - Q[3, c0],
+                                        Q[4, c1] - Q[4, c0])
+                        for c in range(3):
+                            P[c, j] = Q[2 + c, m]
+                        Nn[0, j] = ay * bz - az * by_
+                        Nn[1, j] = az * bx_ - ax * bz
+                        Nn[2, j] = ax * by_ - ay * bx_
+                        j += 1
+                count += n
     return nq, count
 
 

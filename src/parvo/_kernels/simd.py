@@ -109,6 +109,36 @@ def quad_smooth_to(pw, a0, a1, a2, out, o, step):
         out[o + m * step] = np.float32(pw[0, m] * a0 + pw[1, m] * a1 + pw[2, m] * a2)
 
 
+
+def quad_smooth_packed(pw, a0, a1, a2, out, row, at, bits):
+    """:func:`quad_smooth` of the pixels m of the quad with bit m of ``bits`` set, packed in
+    order into out[row, at:at + n] (n of them): the covered fragments of a quad appended to a
+    structure-of-arrays buffer."""
+    for m in range(4):
+        if bits >> m & 1:
+            out[row, at] = np.float32(pw[0, m] * a0 + pw[1, m] * a1 + pw[2, m] * a2)
+            at += 1
+
+
+def pack_channels(acc, bits, out, at):
+    """out[c, at:at + n] = float32(acc[m, c]) for the four channels c and the pixels m with
+    bit m of ``bits`` set, in order: acc (4, 4) float64 of a quad's samples, transposed into
+    the channel rows of ``out`` (4, cap) float32."""
+    for m in range(4):
+        if bits >> m & 1:
+            for c in range(4):
+                out[c, at] = np.float32(acc[m, c])
+            at += 1
+
+
+def pack_pixels(qx, qy, bits, out, at):
+    """out[0, at:at + n], out[1, at:at + n] = x, y of the pixels m of the quad at (qx, qy)
+    with bit m of ``bits`` set, in order: out (2, cap) int64."""
+    for m in range(4):
+        if bits >> m & 1:
+            out[0, at], out[1, at] = qx + (m & 1), qy + (m >> 1)
+            at += 1
+
 # --- LLVM ----------------------------------------------------------------------------------
 
 _I64 = ir.IntType(64)
@@ -394,6 +424,97 @@ def _quad_smooth_to(typingctx, pw, a0, a1, a2, out, o, step):
     return sig, codegen
 
 
+def _mask4(context, builder, bits, bits_t):
+    """Bits 0-3 of an integer as <4 x i1> (lane m: bit m)."""
+    b = context.cast(builder, bits, bits_t, types.int64)
+    return builder.bitcast(builder.trunc(b, ir.IntType(4)), ir.VectorType(ir.IntType(1), 4))
+
+
+def _compress(builder, value, ptr, mask):
+    """Stores the lanes of ``value`` where ``mask`` is set to consecutive elements from
+    ``ptr`` (llvm.masked.compressstore: vcompressps/vcompresspd on AVX-512)."""
+    vec = value.type
+    name = {ir.FloatType(): "f32", ir.DoubleType(): "f64", _I64: "i64"}[vec.element]
+    fnty = ir.FunctionType(ir.VoidType(), [vec, vec.element.as_pointer(), mask.type])
+    fn = cgutils.get_or_insert_function(builder.module, fnty,
+                                        f"llvm.masked.compressstore.v{vec.count}{name}")
+    builder.call(fn, [value, ptr, mask])
+
+
+def _at(context, builder, ary_t, ary, row, row_t, at, at_t):
+    """Pointer to ary[row, at] of a C-contiguous 2D array."""
+    a = context.make_array(ary_t)(context, builder, ary)
+    idx = [context.cast(builder, row, row_t, types.int64),
+           context.cast(builder, at, at_t, types.int64)]
+    return cgutils.get_item_pointer(context, builder, ary_t, a, idx)
+
+
+@intrinsic
+def _quad_smooth_packed(typingctx, pw, a0, a1, a2, out, row, at, bits):
+    if not (_c2d(pw, types.float64) and _c2d(out, types.float32)):
+        return None
+    sig = types.void(pw, a0, a1, a2, out, row, at, bits)
+
+    def codegen(context, builder, sig, args):
+        t = sig.args
+        dst = _at(context, builder, t[4], args[4], args[5], t[5], args[6], t[6])
+        _compress(builder, _smooth(context, builder, sig, args), dst,
+                  _mask4(context, builder, args[7], t[7]))
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _pack_channels(typingctx, acc, bits, out, at):
+    if not (_c2d(acc, types.float64) and _c2d(out, types.float32)):
+        return None
+    sig = types.void(acc, bits, out, at)
+
+    def codegen(context, builder, sig, args):
+        t = sig.args
+        rows = [builder.fptrunc(builder.load(_row(context, builder, t[0], args[0],
+                                                  ir.Constant(_I64, m), types.int64, _D4),
+                                             align=8), _F4) for m in range(4)]
+        i32 = ir.IntType(32)
+        lo = builder.shuffle_vector(rows[0], rows[1], ir.Constant(ir.VectorType(i32, 8),
+                                                                  list(range(8))))
+        hi = builder.shuffle_vector(rows[2], rows[3], ir.Constant(ir.VectorType(i32, 8),
+                                                                  list(range(8))))
+        mask = _mask4(context, builder, args[1], t[1])
+        for c in range(4):
+            # Channel c of the four pixels: elements c, 4 + c of lo and of hi.
+            column = builder.shuffle_vector(lo, hi, ir.Constant(ir.VectorType(i32, 4),
+                                                                [c, 4 + c, 8 + c, 12 + c]))
+            dst = _at(context, builder, t[2], args[2], ir.Constant(_I64, c), types.int64,
+                      args[3], t[3])
+            _compress(builder, column, dst, mask)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _pack_pixels(typingctx, qx, qy, bits, out, at):
+    if not (isinstance(out, types.Array) and out.dtype == types.int64 and out.ndim == 2
+            and out.layout == "C"):
+        return None
+    sig = types.void(qx, qy, bits, out, at)
+
+    def codegen(context, builder, sig, args):
+        t = sig.args
+        i64x4 = ir.VectorType(_I64, 4)
+        mask = _mask4(context, builder, args[2], t[2])
+        for k, steps in ((0, [0, 1, 0, 1]), (1, [0, 0, 1, 1])):
+            o = _splat(builder, context.cast(builder, args[k], t[k], types.int64), i64x4)
+            dst = _at(context, builder, t[3], args[3], ir.Constant(_I64, k), types.int64,
+                      args[4], t[4])
+            _compress(builder, builder.add(o, ir.Constant(i64x4, steps)), dst, mask)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
 # --- Compiled versions of the definitions ---------------------------------------------------
 
 @overload(blend_texels, inline="always")
@@ -457,5 +578,29 @@ def _quad_coords_overload(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, z0, z1, z2, qx,
 def _quad_smooth_overload(pw, a0, a1, a2, out, row):
     def impl(pw, a0, a1, a2, out, row):
         _quad_smooth(pw, a0, a1, a2, out, row)
+
+    return impl
+
+
+@overload(quad_smooth_packed, inline="always")
+def _quad_smooth_packed_overload(pw, a0, a1, a2, out, row, at, bits):
+    def impl(pw, a0, a1, a2, out, row, at, bits):
+        _quad_smooth_packed(pw, a0, a1, a2, out, row, at, bits)
+
+    return impl
+
+
+@overload(pack_channels, inline="always")
+def _pack_channels_overload(acc, bits, out, at):
+    def impl(acc, bits, out, at):
+        _pack_channels(acc, bits, out, at)
+
+    return impl
+
+
+@overload(pack_pixels, inline="always")
+def _pack_pixels_overload(qx, qy, bits, out, at):
+    def impl(qx, qy, bits, out, at):
+        _pack_pixels(qx, qy, bits, out, at)
 
     return impl

@@ -106,9 +106,9 @@ def _stage(program, u, layout):
             clear = _NO_CLEAR
 
         def lanes(lane0, step):
-            shade_visible(lane0, step, program, kernel, sampler, vis, setup.IW, setup.vid,
-                          setup.prov, setup.bary, setup.front, clipped.varyings, *args,
-                          color, state.color_mask, clear, counts)
+            shade_visible(lane0, step, program, kernel, sampler, vis, setup.start, setup.ntx,
+                          setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
+                          clipped.varyings, *args, color, state.color_mask, clear, counts)
 
         threads = pool_threads()
         if threads == 1:
