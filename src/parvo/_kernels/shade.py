@@ -262,8 +262,12 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
         for bx in range(tx * (TILE // 2), min(nbx, (tx + 1) * (TILE // 2))):
             qx = 2 * bx
             block_ids(vis, qx, qy, ids)
-            for k in range(4):
-                bits = quad_mask(ids, k)
+            # One triangle over the whole block (the usual case inside a surface), or none.
+            whole = ids[0] == ids[1] and ids[0] == ids[2] and ids[0] == ids[3]
+            if whole and ids[0] < 0:
+                continue
+            for k in range(1 if whole else 4):
+                bits = 15 if whole else quad_mask(ids, k)
                 if bits == 0:
                     continue
                 t = ids[k]
