@@ -70,7 +70,8 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
     ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
     would; ``kernel`` is :func:`kernel_tag` of the program, ``sampler`` :func:`sampler_tag` of
-    its texture.
+    its texture. ``start``, ``ntx``: the draw's tile bins (``TriangleSetup.start``, tiles
+    across); tiles that no triangle touches are skipped.
 
     ``cols`` (7,) column starts in ``var``: eye_position, eye_normal, uv, diffuse_light,
     specular_light, back_diffuse_light, back_specular_light (those the program does not read
@@ -87,7 +88,9 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
     """
     H, W = vis.shape
     nby = (H + 1) // 2
-    cap = 2 * W + 8  # a row of blocks holds at most 2 W covered fragments
+    # A row of blocks holds at most 2 W covered fragments; a quad's stores of one value to
+    # all four lanes may reach 3 past them.
+    cap = 2 * W + 8
     cool = np.array([0.0, 0.0, gooch[0]], np.float32)
     warm = np.array([gooch[1], gooch[1], 0.0], np.float32)
     ids = np.empty(4, np.int64)
