@@ -96,7 +96,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
     ids = np.empty(4, np.int64)
     st = np.empty((4, 2))
     pw = np.empty((3, 4))
-    Q = np.empty((8, 4), np.float32)
+    Q = np.empty((5, 4), np.float32)  # a quad's uv (rows 0-1), faceted position (2-4)
     use = np.empty(4, np.bool_)
     acc = np.empty((4, 4))
     P = np.empty((3, cap), np.float32)

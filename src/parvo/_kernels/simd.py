@@ -109,7 +109,6 @@ def quad_smooth_to(pw, a0, a1, a2, out, o, step):
         out[o + m * step] = np.float32(pw[0, m] * a0 + pw[1, m] * a1 + pw[2, m] * a2)
 
 
-
 def quad_smooth_packed(pw, a0, a1, a2, out, row, at, bits):
     """:func:`quad_smooth` of the pixels m of the quad with bit m of ``bits`` set, packed in
     order into out[row, at:at + n] (n of them): the covered fragments of a quad appended to a
@@ -139,6 +138,7 @@ def pack_pixels(qx, qy, bits, out, at):
             out[0, at], out[1, at] = qx + (m & 1), qy + (m >> 1)
             at += 1
 
+
 # --- LLVM ----------------------------------------------------------------------------------
 
 _I64 = ir.IntType(64)
@@ -162,11 +162,17 @@ def _f64(context, builder, value, ty):
     return _splat(builder, context.cast(builder, value, ty, types.float64), _D4)
 
 
+def _at(context, builder, ary_t, ary, row, row_t, at, at_t):
+    """Pointer to ary[row, at] of a C-contiguous 2D array."""
+    a = context.make_array(ary_t)(context, builder, ary)
+    idx = [context.cast(builder, row, row_t, types.int64),
+           context.cast(builder, at, at_t, types.int64)]
+    return cgutils.get_item_pointer(context, builder, ary_t, a, idx)
+
+
 def _row(context, builder, ary_t, ary, i, i_t, vector):
     """Pointer to ary[i, 0:4] as one vector."""
-    a = context.make_array(ary_t)(context, builder, ary)
-    i = context.cast(builder, i, i_t, types.int64)
-    p = cgutils.get_item_pointer(context, builder, ary_t, a, [i, ir.Constant(_I64, 0)])
+    p = _at(context, builder, ary_t, ary, i, i_t, ir.Constant(_I64, 0), types.int64)
     return builder.bitcast(p, vector.as_pointer())
 
 
@@ -439,14 +445,6 @@ def _compress(builder, value, ptr, mask):
     fn = cgutils.get_or_insert_function(builder.module, fnty,
                                         f"llvm.masked.compressstore.v{vec.count}{name}")
     builder.call(fn, [value, ptr, mask])
-
-
-def _at(context, builder, ary_t, ary, row, row_t, at, at_t):
-    """Pointer to ary[row, at] of a C-contiguous 2D array."""
-    a = context.make_array(ary_t)(context, builder, ary)
-    idx = [context.cast(builder, row, row_t, types.int64),
-           context.cast(builder, at, at_t, types.int64)]
-    return cgutils.get_item_pointer(context, builder, ary_t, a, idx)
 
 
 @intrinsic
