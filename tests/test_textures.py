@@ -19,6 +19,7 @@ from parvo import ShapeError, StateError
 from parvo import transforms as T
 from parvo._kernels.sampling import wrap as kernel_wrap
 from parvo.textures import MIN_FILTERS, WRAP_MODES, mip_level_count, mip_level_size
+from parvo.textures.texture import _box_weights, box_downsample
 
 WRAP_CODES = {name: i for i, name in enumerate(WRAP_MODES)}
 
@@ -467,6 +468,21 @@ def test_odd_sizes_integrate_the_right_source_texels():
             (rows[:, 2] * 2 / 3 + rows[:, 3] + rows[:, 4] * 2 / 3) / w,
             (rows[:, 4] / 3 + rows[:, 5] + rows[:, 6]) / w]
     np.testing.assert_allclose(tex.level_image(1)[..., 0], np.stack(cols, axis=1), atol=1e-6)
+
+
+@pytest.mark.parametrize("h, w", [(2, 2), (1, 8), (8, 1), (4, 16), (16, 4), (64, 64),
+                                  (6, 10), (128, 32), (32, 128)])
+def test_halving_is_the_weight_contraction_bit_for_bit(h, w):
+    # Even sizes take two-term sums; they must give the bits of the full weight contraction,
+    # negative zeros included (which the contraction's sums turn into +0).
+    img = np.random.default_rng(h * w).random((h, w, 4)) * 10 - 3
+    img[: h // 2, :, 1] = -0.0
+    height, width = max(1, h // 2), max(1, w // 2)
+    wy, wx = _box_weights(h, height), _box_weights(w, width)
+    ref = np.einsum("yi,ijc,xj->yxc", wy, img, wx, optimize=True)
+    out = box_downsample(img, width, height)
+    assert out.shape == ref.shape
+    assert out.tobytes() == ref.tobytes(), np.count_nonzero(out != ref)
 
 
 @pytest.mark.parametrize("shape", [(3, 5), (37, 100), (9, 1), (27, 45, 4)])

@@ -57,10 +57,25 @@ def _box_weights(n_src, n_dst):
 
 
 def box_downsample(image, width, height):
-    """Box-filter ``image`` (h, w, C) down to (height, width, C): the next mip level."""
+    """Box-filter ``image`` (h, w, C) down to (height, width, C): the next mip level.
+
+    The weights of :func:`_box_weights` along each axis, summed over the rows first when
+    h >= w, else over the columns first. Where each axis halves an even size (or stays 1
+    texel), each sum has two terms, 0.5 a + 0.5 b, formed directly in O(hw); otherwise the
+    whole weight matrices are contracted.
+    """
     img = np.asarray(image, np.float64)
-    wy = _box_weights(img.shape[0], height)
-    wx = _box_weights(img.shape[1], width)
+    h, w = img.shape[:2]
+    if all(n == 2 * m or n == m == 1 for n, m in ((h, height), (w, width))):
+        out = img
+        for axis in ((0, 1) if h >= w else (1, 0)):
+            if out.shape[axis] != (height, width)[axis]:
+                a, b = (out[0::2], out[1::2]) if axis == 0 else (out[:, 0::2], out[:, 1::2])
+                out = a * 0.5
+                out += b * 0.5
+        return out + 0.0  # -0 as +0, as the contraction's sums from +0 give it
+    wy = _box_weights(h, height)
+    wx = _box_weights(w, width)
     return np.einsum("yi,ijc,xj->yxc", wy, img, wx, optimize=True)
 
 
