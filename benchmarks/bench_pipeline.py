@@ -16,7 +16,8 @@ parvo path):
 3. fill: a 64 x 32-quad sphere at 2048 x 2048.
 4. scaling: frame time against triangle count and against pixel count (both paths).
 5. start-up: import parvo; first frame (each path) in a fresh process with a warm compile
-   cache and with a cold one; peak memory of a 4096^2 frame.
+   cache (Numba's and Python's bytecode cache) and with a cold one; peak memory of a 4096^2
+   frame. The first frame includes building the scene (its texture's mip levels).
 
 With --write, the report replaces the top of the file; a section starting "## Where the time
 goes" (written by hand from benchmarks/profile_frame.py) is kept.
@@ -79,7 +80,10 @@ def compare(name, objects, size, frames, rows, builtin=True):
 
 
 def in_fresh_process(code, env=None):
+    # A warm start reads Python's bytecode cache as well as Numba's, even where this
+    # process's environment turns the former off (PYTHONDONTWRITEBYTECODE).
     e = dict(os.environ, **(env or {}))
+    e.pop("PYTHONDONTWRITEBYTECODE", None)
     r = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
                        text=True, env=e, cwd=HERE, timeout=600)
     if r.returncode:
@@ -148,8 +152,10 @@ def main():
         pix_rows.append((size, timed(lambda: render_parvo(objects, size, prog), 3),
                          timed(lambda: render_parvo(b, size, programs.phong), 3)))
 
-    t_import = float(in_fresh_process(
-        "import time; t0 = time.perf_counter(); import parvo; print(time.perf_counter() - t0)"))
+    import_code = ("import time; t0 = time.perf_counter(); import parvo; "
+                   "print(time.perf_counter() - t0)")
+    in_fresh_process(import_code)  # writes the bytecode cache where it was missing
+    t_import = float(in_fresh_process(import_code))
     first = {}
     for path in ("user", "jit", "builtin"):
         code = FIRST_FRAME.format(path=path)
