@@ -188,16 +188,19 @@ def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind
                 color[y, x, 3] = B[3, i]
 
 
-@njit(cache=True, error_model="numpy")
-def _lit(count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
+# The lighting kernels by :func:`kernel_tag`, each taking the arguments of _light_points.
+# Plain functions: the overload below compiles the one a stage needs into _finish_row itself
+# (inline), so the stage calls the batch kernel directly; every njit function between them
+# would be linked and compiled again with all the code it calls.
+
+def _lit(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
          attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
          threshold, cool, warm, gooch, specular, D, S, T):
     light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
                 attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S, T)
 
 
-@njit(cache=True, error_model="numpy")
-def _toon(count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
+def _toon(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
           attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
           threshold, cool, warm, gooch, specular, D, S, T):
     toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
@@ -205,8 +208,7 @@ def _toon(count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lc
                threshold, D, S, T)
 
 
-@njit(cache=True, error_model="numpy")
-def _tones(count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
+def _tones(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
            attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
            threshold, cool, warm, gooch, specular, D, S, T):
     gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor, attenuation,
@@ -214,28 +216,33 @@ def _tones(count, P, Nn, B, ambient, kind, position, to_light, spot_direction, l
                 gooch[2], gooch[3], specular, D, S, T)
 
 
-@njit(cache=True)
-def _unlit(*args):
+def _unlit(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
+           attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
+           threshold, cool, warm, gooch, specular, D, S, T):
     pass  # GOURAUD (light from the vertex processor) and UNLIT
 
 
 _BY_KERNEL = (_lit, _toon, _tones, _unlit)
 
 
-def _light_points(kernel, *args):
+def _light_points(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
+                  lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
+                  local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
     """The light of the fragments gathered from a row into D and S, by the kernel that
     :func:`kernel_tag` names."""
-    _BY_KERNEL[len(kernel)](*args)
+    _BY_KERNEL[len(kernel)](kernel, count, P, Nn, B, ambient, kind, position, to_light,
+                            spot_direction, lcolor, attenuation, cos_cutoff, exponent,
+                            shininess, phong_model, local_viewer, bands, threshold, cool, warm,
+                            gooch, specular, D, S, T)
 
 
-@overload(_light_points)
-def _light_points_typer(kernel, *args):
+@overload(_light_points, inline="always")
+def _light_points_typer(kernel, count, P, Nn, B, ambient, kind, position, to_light,
+                        spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
+                        phong_model, local_viewer, bands, threshold, cool, warm, gooch,
+                        specular, D, S, T):
     # Compiled with the one kernel the tag's type names.
-    light = _BY_KERNEL[len(kernel.types)]
-
-    def impl(kernel, *args):
-        light(*args)
-    return impl
+    return _BY_KERNEL[len(kernel.types)]
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
