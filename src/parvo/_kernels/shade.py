@@ -375,32 +375,56 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
     return nq, count
 
 
-def _sample_quad_by(sampler, *args):
+# The texture filters by :func:`sampler_tag`; inline overloads, so that _gather_row calls
+# the filter itself (see _light_points).
+
+def _sample_quad_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use,
+                    lam_b, bias, acc):
     """sample_quad, or sample_quad_in_lanes when :func:`sampler_tag` says so."""
-    (sample_quad_in_lanes if len(sampler) else sample_quad)(*args)
+    (sample_quad_in_lanes if len(sampler) else sample_quad)(
+        data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias, acc)
 
 
-@overload(_sample_quad_by)
-def _sample_quad_by_typer(sampler, *args):
-    sample = sample_quad_in_lanes if len(sampler.types) else sample_quad
-
-    def impl(sampler, *args):
-        sample(*args)
-    return impl
+def _quad_in_lanes(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use,
+                   lam_b, bias, acc):
+    sample_quad_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
+                         bias, acc)
 
 
-def _sample_fragment_by(sampler, *args):
+def _quad_any(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
+              bias, acc):
+    sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias, acc)
+
+
+@overload(_sample_quad_by, inline="always")
+def _sample_quad_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st,
+                          use, lam_b, bias, acc):
+    return _quad_in_lanes if len(sampler.types) else _quad_any
+
+
+def _sample_fragment_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t,
+                        lam_b, n, ms, mt, bias):
     """sample_fragment (an anisotropic footprint); never called for a sampler without
     anisotropy, whose stage is then compiled without it."""
-    return (0.0, 0.0, 0.0, 0.0) if len(sampler) else sample_fragment(*args)
+    if len(sampler):
+        return _no_fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t,
+                            lam_b, n, ms, mt, bias)
+    return _fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b,
+                     n, ms, mt, bias)
 
 
-@overload(_sample_fragment_by)
-def _sample_fragment_by_typer(sampler, *args):
-    if len(sampler.types):
-        def impl(sampler, *args):
-            return 0.0, 0.0, 0.0, 0.0
-    else:
-        def impl(sampler, *args):
-            return sample_fragment(*args)
-    return impl
+def _no_fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n,
+                 ms, mt, bias):
+    return 0.0, 0.0, 0.0, 0.0
+
+
+def _fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n, ms,
+              mt, bias):
+    return sample_fragment(data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n,
+                           ms, mt, bias)
+
+
+@overload(_sample_fragment_by, inline="always")
+def _sample_fragment_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s,
+                              t, lam_b, n, ms, mt, bias):
+    return _no_fragment if len(sampler.types) else _fragment
