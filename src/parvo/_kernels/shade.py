@@ -375,14 +375,13 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
     return nq, count
 
 
-# The texture filters by :func:`sampler_tag`; inline overloads, so that _gather_row calls
-# the filter itself (see _light_points).
+# The texture filters by :func:`sampler_tag` (the length of its tuple), each taking the
+# arguments of _sample_quad_by or _sample_fragment_by; inline overloads as for
+# _light_points, so that _gather_row calls the filter itself.
 
-def _sample_quad_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use,
-                    lam_b, bias, acc):
-    """sample_quad, or sample_quad_in_lanes when :func:`sampler_tag` says so."""
-    (sample_quad_in_lanes if len(sampler) else sample_quad)(
-        data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias, acc)
+def _quad_any(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
+              bias, acc):
+    sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias, acc)
 
 
 def _quad_in_lanes(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use,
@@ -391,40 +390,43 @@ def _quad_in_lanes(sampler, data, offs, ws_, hs_, base, q, codes, params, border
                          bias, acc)
 
 
-def _quad_any(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
-              bias, acc):
-    sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias, acc)
-
-
-@overload(_sample_quad_by, inline="always")
-def _sample_quad_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st,
-                          use, lam_b, bias, acc):
-    return _quad_in_lanes if len(sampler.types) else _quad_any
-
-
-def _sample_fragment_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t,
-                        lam_b, n, ms, mt, bias):
-    """sample_fragment (an anisotropic footprint); never called for a sampler without
-    anisotropy, whose stage is then compiled without it."""
-    if len(sampler):
-        return _no_fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t,
-                            lam_b, n, ms, mt, bias)
-    return _fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b,
-                     n, ms, mt, bias)
-
-
-def _no_fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n,
-                 ms, mt, bias):
-    return 0.0, 0.0, 0.0, 0.0
-
-
 def _fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n, ms,
               mt, bias):
     return sample_fragment(data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n,
                            ms, mt, bias)
 
 
+def _no_fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n,
+                 ms, mt, bias):
+    return 0.0, 0.0, 0.0, 0.0  # never called: such a stage has no anisotropic footprint
+
+
+_QUAD_BY_SAMPLER = (_quad_any, _quad_in_lanes)
+_FRAGMENT_BY_SAMPLER = (_fragment, _no_fragment)
+
+
+def _sample_quad_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use,
+                    lam_b, bias, acc):
+    """sample_quad, or sample_quad_in_lanes when :func:`sampler_tag` says so."""
+    _QUAD_BY_SAMPLER[len(sampler)](sampler, data, offs, ws_, hs_, base, q, codes, params,
+                                   border, st, use, lam_b, bias, acc)
+
+
+@overload(_sample_quad_by, inline="always")
+def _sample_quad_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st,
+                          use, lam_b, bias, acc):
+    return _QUAD_BY_SAMPLER[len(sampler.types)]
+
+
+def _sample_fragment_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t,
+                        lam_b, n, ms, mt, bias):
+    """sample_fragment (an anisotropic footprint); never called for a sampler without
+    anisotropy, whose stage is then compiled without it."""
+    return _FRAGMENT_BY_SAMPLER[len(sampler)](sampler, data, offs, ws_, hs_, base, q, codes,
+                                              params, border, s, t, lam_b, n, ms, mt, bias)
+
+
 @overload(_sample_fragment_by, inline="always")
 def _sample_fragment_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s,
                               t, lam_b, n, ms, mt, bias):
-    return _no_fragment if len(sampler.types) else _fragment
+    return _FRAGMENT_BY_SAMPLER[len(sampler.types)]

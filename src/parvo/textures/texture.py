@@ -59,10 +59,10 @@ def _box_weights(n_src, n_dst):
 def box_downsample(image, width, height):
     """Box-filter ``image`` (h, w, C) down to (height, width, C): the next mip level.
 
-    The weights of :func:`_box_weights` along each axis, summed over the rows first when
-    h >= w, else over the columns first. Where each axis halves an even size (or stays 1
-    texel), each sum has two terms, 0.5 a + 0.5 b, formed directly in O(hw); otherwise the
-    whole weight matrices are contracted.
+    The weights of :func:`_box_weights` along each axis, contracted with the image. Where
+    each axis halves an even size (or stays 1 texel), each sum has two terms, 0.5 a + 0.5 b,
+    formed directly in O(hw), over the rows first when h >= w, else over the columns first:
+    the contraction's order, so the same bits (a test compares them).
     """
     img = np.asarray(image, np.float64)
     h, w = img.shape[:2]
