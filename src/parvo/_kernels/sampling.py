@@ -17,7 +17,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..textures.state import MAX_TEXTURE_LOD_BIAS
-from .simd import blend_quad_repeat, blend_quad_repeat2, blend_texel, blend_texels
+from .simd import (blend_quad_repeat, blend_quad_repeat2, blend_texel, blend_texels,
+                   pack_channels)
 
 # Texture coordinates are clamped to this magnitude before floor(), so texel indices always
 # fit in int64 (far beyond any texture size; repeat and mirror modes are unaffected at the
@@ -196,6 +197,13 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
     The level of detail and the levels (:func:`select_levels`) are chosen once for the quad;
     st is clamped in place; a non-finite coordinate gives (0, 0, 0, 0).
     """
+    _quad_any_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias,
+                     acc)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _quad_any_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias,
+                     acc):
     d1, d2, f, lin, two = _quad_levels(codes, params, base, q, st, use, lam_b, bias, acc)
     ws, wt = codes[2], codes[3]
     # LINEAR with both axes repeating on levels whose sizes are powers of two (the usual
@@ -222,11 +230,54 @@ def sample_quad_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, s
                          bias, acc):
     """:func:`sample_quad` for a sampler whose every sample takes the vector-lane filters
     (:func:`filters_in_lanes`): the same result, compiled without the general filters."""
+    _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
+                       bias, acc)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
+                       bias, acc):
     d1, d2, f, lin, two = _quad_levels(codes, params, base, q, st, use, lam_b, bias, acc)
     if not two:
         blend_quad_repeat(acc, data, offs[d1], ws_[d1], hs_[d1], 1.0, st, use)
     else:
         _blend_two_levels(data, offs, ws_, hs_, st, use, d1, d2, f, acc)
+
+
+@njit(cache=True, _nrt=False)
+def sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, lam,
+                        at, st, use, acc, out):
+    """:func:`sample_quad` for the n quads of a row of a compiled stage, shader bias 0, the
+    samples packed into the channel rows of ``out`` (4, cap) float32 as
+    :func:`simd.pack_channels` packs them: quad k's fragments m with bit m of ``bits[k]``
+    set, at the float32 coordinates ``uv[k, m]`` read as float64, with level of detail
+    ``lam[k]``, from column ``at[k]`` on. ``st``, ``use``, ``acc``: a quad's scratch.
+
+    One call for a row's quads rather than one a quad: the arrays a call passes cost more
+    than a quad's filtering."""
+    for k in range(n):
+        _load_quad(uv, bits[k], k, st, use)
+        _quad_any_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam[k],
+                         0.0, acc)
+        pack_channels(acc, bits[k], out, at[k])
+
+
+@njit(cache=True, _nrt=False)
+def sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
+                                 bits, lam, at, st, use, acc, out):
+    """:func:`sample_quads_packed` for a sampler that :func:`filters_in_lanes` accepts."""
+    for k in range(n):
+        _load_quad(uv, bits[k], k, st, use)
+        _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use,
+                           lam[k], 0.0, acc)
+        pack_channels(acc, bits[k], out, at[k])
+
+
+@njit(cache=True, inline="always")
+def _load_quad(uv, bits, k, st, use):
+    for m in range(4):
+        st[m, 0], st[m, 1] = np.float64(uv[k, m, 0]), np.float64(uv[k, m, 1])
+        use[m] = bits >> m & 1 == 1
 
 
 @njit(cache=True, _nrt=False, inline="always")

@@ -21,10 +21,9 @@ from numba.extending import overload
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01, fill_row
 from .raster import TILE, block_ids, quad_mask
-from .sampling import (filters_in_lanes, footprint_lod, sample_fragment, sample_quad,
-                       sample_quad_in_lanes)
-from .simd import (pack_channels, pack_pixels, quad_smooth, quad_smooth_packed,
-                   quad_weights)
+from .sampling import (filters_in_lanes, footprint_lod, sample_fragment, sample_quads_packed,
+                       sample_quads_packed_in_lanes)
+from .simd import pack_pixels, quad_smooth, quad_smooth_packed, quad_weights
 
 # Bands of BAND rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets
 # work from the whole height of the image (the costly rows are rarely spread evenly), while a
@@ -107,6 +106,12 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
     D = np.empty((3, cap), np.float32)
     S = np.empty((3, cap), np.float32)
     T = np.empty((9, cap), np.float32)
+    # The isotropic quads of a row, sampled together once it is gathered: their coordinates,
+    # coverage, level of detail and first column in B.
+    UV = np.empty((cap, 4, 2), np.float32)
+    QB = np.empty(cap, np.int64)
+    QL = np.empty(cap)
+    QA = np.empty(cap, np.int64)
     for lane in range(lane0, LANES, step):
         nq = 0
         nf = 0
@@ -119,7 +124,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
                                        bary, front, var, cols, flat, textured, tdata, toffs,
                                        tws, ths, tlevels, tcodes, tparams, tborder,
                                        base_color, two_sided, ids, st, pw, Q, use, acc, P,
-                                       Nn, B, SG, XY, D, S)
+                                       Nn, B, SG, XY, D, S, UV, QB, QL, QA)
                 nq += q
                 nf += count
                 _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind,
@@ -248,10 +253,12 @@ def _light_points_typer(kernel, count, P, Nn, B, ambient, kind, position, to_lig
 @njit(cache=True, error_model="numpy", _nrt=False)
 def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, front, var, cols,
                 flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
-                base_color, two_sided, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S):
+                base_color, two_sided, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S, UV, QB,
+                QL, QA):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
     buffers (B base colour, XY pixel; PHONG: P position, Nn normal, SG normal sign; GOURAUD:
-    D, S the light of the fragment's side).
+    D, S the light of the fragment's side). Quads with one isotropic footprint are listed in
+    UV, QB, QL, QA and sampled after the row's last quad.
 
     Returns (quads, fragments).
     """
@@ -264,6 +271,7 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
     faceted = program == FACETED
     nq = 0
     count = 0
+    nb = 0
     qy = 2 * by
     row = qy // TILE * ntx
     for tx in range(ntx):
@@ -324,13 +332,12 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
                             quad_smooth_packed(pw, var[v0, cs + c], var[v1, cs + c],
                                                var[v2, cs + c], S, c, count, bits)
                 if textured and n_q <= 1:
-                    # One isotropic footprint for the quad: its covered fragments sampled
-                    # together.
+                    # One isotropic footprint for the quad: its covered fragments are sampled
+                    # together, with the row's other such quads.
                     for m in range(4):
-                        use[m] = bits >> m & 1 == 1
-                    _sample_quad_by(sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams,
-                                    tborder, st, use, lam_q, 0.0, acc)
-                    pack_channels(acc, bits, B, count)
+                        UV[nb, m, 0], UV[nb, m, 1] = Q[0, m], Q[1, m]
+                    QB[nb], QL[nb], QA[nb] = bits, lam_q, count
+                    nb += 1
                 elif textured:
                     j = count
                     for m in range(4):
@@ -372,22 +379,26 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
                         Nn[2, j] = ax * by_ - ay * bx_
                         j += 1
                 count += n
+    if nb:
+        _sample_quads_by(sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, nb,
+                         UV, QB, QL, QA, st, use, acc, B)
     return nq, count
 
 
 # The texture filters by :func:`sampler_tag` (the length of its tuple), each taking the
-# arguments of _sample_quad_by or _sample_fragment_by; inline overloads as for
+# arguments of _sample_quads_by or _sample_fragment_by; inline overloads as for
 # _light_points, so that _gather_row calls the filter itself.
 
-def _quad_any(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
-              bias, acc):
-    sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias, acc)
+def _quads_any(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, lam,
+               at, st, use, acc, out):
+    sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, lam,
+                        at, st, use, acc, out)
 
 
-def _quad_in_lanes(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use,
-                   lam_b, bias, acc):
-    sample_quad_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
-                         bias, acc)
+def _quads_in_lanes(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits,
+                    lam, at, st, use, acc, out):
+    sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
+                                 bits, lam, at, st, use, acc, out)
 
 
 def _fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n, ms,
@@ -401,21 +412,21 @@ def _no_fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, 
     return 0.0, 0.0, 0.0, 0.0  # never called: such a stage has no anisotropic footprint
 
 
-_QUAD_BY_SAMPLER = (_quad_any, _quad_in_lanes)
+_QUADS_BY_SAMPLER = (_quads_any, _quads_in_lanes)
 _FRAGMENT_BY_SAMPLER = (_fragment, _no_fragment)
 
 
-def _sample_quad_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st, use,
-                    lam_b, bias, acc):
-    """sample_quad, or sample_quad_in_lanes when :func:`sampler_tag` says so."""
-    _QUAD_BY_SAMPLER[len(sampler)](sampler, data, offs, ws_, hs_, base, q, codes, params,
-                                   border, st, use, lam_b, bias, acc)
+def _sample_quads_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits,
+                     lam, at, st, use, acc, out):
+    """sample_quads_packed, or its vector-lane twin when :func:`sampler_tag` says so."""
+    _QUADS_BY_SAMPLER[len(sampler)](sampler, data, offs, ws_, hs_, base, q, codes, params,
+                                    border, n, uv, bits, lam, at, st, use, acc, out)
 
 
-@overload(_sample_quad_by, inline="always")
-def _sample_quad_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, st,
-                          use, lam_b, bias, acc):
-    return _QUAD_BY_SAMPLER[len(sampler.types)]
+@overload(_sample_quads_by, inline="always")
+def _sample_quads_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
+                           bits, lam, at, st, use, acc, out):
+    return _QUADS_BY_SAMPLER[len(sampler.types)]
 
 
 def _sample_fragment_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t,
