@@ -245,32 +245,63 @@ def _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st,
 
 
 @njit(cache=True, _nrt=False)
-def sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, lam,
-                        at, st, use, acc, out):
-    """:func:`sample_quad` for the n quads of a row of a compiled stage, shader bias 0, the
-    samples packed into the channel rows of ``out`` (4, cap) float32 as
-    :func:`simd.pack_channels` packs them: quad k's fragments m with bit m of ``bits[k]``
-    set, at the float32 coordinates ``uv[k, m]`` read as float64, with level of detail
-    ``lam[k]``, from column ``at[k]`` on. ``st``, ``use``, ``acc``: a quad's scratch.
+def sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, at,
+                        lod, st, use, acc, out):
+    """``texture()`` with shader bias 0 for the n quads of a row of a compiled stage, each
+    quad's level of detail from its own footprint (:func:`sample_2d` in mode 0), the samples
+    packed into the channel rows of ``out`` (4, cap) float32 as :func:`simd.pack_channels`
+    packs them: quad k's fragments m with bit m of ``bits[k]`` set, at the float32
+    coordinates ``uv[k, m]`` (all four pixels, for the derivatives) read as float64, from
+    column ``at[k]`` on. ``lod`` (4, cap) float64, ``st``, ``use``, ``acc``: scratch.
 
-    One call for a row's quads rather than one a quad: the arrays a call passes cost more
-    than a quad's filtering."""
+    One call for a row's quads rather than one a quad (the arrays a call passes cost more
+    than a quad's filtering), the footprints first, all together, so that their square
+    roots and logarithms overlap."""
+    _footprints(n, uv, ws_[base], hs_[base], params[3] if codes[0] >= 2 else 1.0, lod)
     for k in range(n):
-        _load_quad(uv, bits[k], k, st, use)
-        _quad_any_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam[k],
-                         0.0, acc)
-        pack_channels(acc, bits[k], out, at[k])
+        if lod[1, k] <= 1.0:
+            # One isotropic footprint for the quad: its covered fragments sampled together.
+            _load_quad(uv, bits[k], k, st, use)
+            _quad_any_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use,
+                             lod[0, k], 0.0, acc)
+            pack_channels(acc, bits[k], out, at[k])
+            continue
+        j = at[k]
+        for m in range(4):
+            if bits[k] >> m & 1:
+                a0, a1, a2, a3 = sample_fragment(
+                    data, offs, ws_, hs_, base, q, codes, params, border,
+                    np.float64(uv[k, m, 0]), np.float64(uv[k, m, 1]), lod[0, k],
+                    np.int64(lod[1, k]), lod[2, k], lod[3, k], 0.0)
+                out[0, j], out[1, j] = np.float32(a0), np.float32(a1)
+                out[2, j], out[3, j] = np.float32(a2), np.float32(a3)
+                j += 1
 
 
 @njit(cache=True, _nrt=False)
 def sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
-                                 bits, lam, at, st, use, acc, out):
-    """:func:`sample_quads_packed` for a sampler that :func:`filters_in_lanes` accepts."""
+                                 bits, at, lod, st, use, acc, out):
+    """:func:`sample_quads_packed` for a sampler that :func:`filters_in_lanes` accepts (every
+    footprint isotropic), compiled with the vector-lane filters alone."""
+    _footprints(n, uv, ws_[base], hs_[base], 1.0, lod)
     for k in range(n):
         _load_quad(uv, bits[k], k, st, use)
         _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use,
-                           lam[k], 0.0, acc)
+                           lod[0, k], 0.0, acc)
         pack_channels(acc, bits[k], out, at[k])
+
+
+@njit(cache=True, inline="always")
+def _footprints(n, uv, wb, hb, max_aniso, lod):
+    """lod[:, k] = :func:`footprint_lod` of quad k (lambda_base, N, major axis ds, dt), from
+    the differences of its pixels' coordinates: right minus left, top minus bottom."""
+    for k in range(n):
+        s0, t0 = np.float64(uv[k, 0, 0]), np.float64(uv[k, 0, 1])
+        lam, n_q, ms, mt = footprint_lod(np.float64(uv[k, 1, 0]) - s0,
+                                         np.float64(uv[k, 1, 1]) - t0,
+                                         np.float64(uv[k, 2, 0]) - s0,
+                                         np.float64(uv[k, 2, 1]) - t0, wb, hb, max_aniso)
+        lod[0, k], lod[1, k], lod[2, k], lod[3, k] = lam, n_q, ms, mt
 
 
 @njit(cache=True, inline="always")

@@ -3,14 +3,14 @@
 For an opaque draw, after visibility is resolved, one pass over the visibility buffer does
 what the NumPy path does in several: form each 2x2 quad (as :func:`raster.visible_quads`),
 interpolate its varyings (as :func:`interp.interpolate_quads`), sample the base colour
-(:func:`sampling.sample_fragment`, the quad's level of detail from its lower-left pixel),
-light it (:func:`lighting.light_batch`) and write the covered pixels (as
+(as :func:`sampling.sample_2d`, the quad's level of detail from its lower-left pixel), light it (:func:`lighting.light_batch`) and write the covered pixels (as
 :func:`ops.write_visible`). Every step calls the same functions or repeats the same float32
 and float64 expressions as the NumPy path, so the two give the same bits; a test checks it.
 
 Work goes row of 2x2 blocks by row: the covered fragments of a row are gathered into
-structure-of-arrays buffers, then lit stage by stage over the whole row, so the square roots
-and divisions of many fragments overlap instead of waiting on each other. A quad's four pixels
+structure-of-arrays buffers, then textured (:func:`sampling.sample_quads_packed`) and lit
+stage by stage over the whole row, so the square roots, logarithms and divisions of many
+fragments overlap instead of waiting on each other. A quad's four pixels
 are interpolated together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
 """
 
@@ -21,8 +21,7 @@ from numba.extending import overload
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01, fill_row
 from .raster import TILE, block_ids, quad_mask
-from .sampling import (filters_in_lanes, footprint_lod, sample_fragment, sample_quads_packed,
-                       sample_quads_packed_in_lanes)
+from .sampling import filters_in_lanes, sample_quads_packed, sample_quads_packed_in_lanes
 from .simd import pack_pixels, quad_smooth, quad_smooth_packed, quad_weights
 
 # Bands of BAND rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets
@@ -106,12 +105,12 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
     D = np.empty((3, cap), np.float32)
     S = np.empty((3, cap), np.float32)
     T = np.empty((9, cap), np.float32)
-    # The isotropic quads of a row, sampled together once it is gathered: their coordinates,
-    # coverage, level of detail and first column in B.
+    # The textured quads of a row, sampled together once it is gathered: their coordinates,
+    # coverage and first column in B; LOD: their footprints.
     UV = np.empty((cap, 4, 2), np.float32)
     QB = np.empty(cap, np.int64)
-    QL = np.empty(cap)
     QA = np.empty(cap, np.int64)
+    LOD = np.empty((4, cap))
     for lane in range(lane0, LANES, step):
         nq = 0
         nf = 0
@@ -124,7 +123,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
                                        bary, front, var, cols, flat, textured, tdata, toffs,
                                        tws, ths, tlevels, tcodes, tparams, tborder,
                                        base_color, two_sided, ids, st, pw, Q, use, acc, P,
-                                       Nn, B, SG, XY, D, S, UV, QB, QL, QA)
+                                       Nn, B, SG, XY, D, S, UV, QB, QA, LOD)
                 nq += q
                 nf += count
                 _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind,
@@ -254,11 +253,11 @@ def _light_points_typer(kernel, count, P, Nn, B, ambient, kind, position, to_lig
 def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, front, var, cols,
                 flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
                 base_color, two_sided, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S, UV, QB,
-                QL, QA):
+                QA, LOD):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
     buffers (B base colour, XY pixel; PHONG: P position, Nn normal, SG normal sign; GOURAUD:
-    D, S the light of the fragment's side). Quads with one isotropic footprint are listed in
-    UV, QB, QL, QA and sampled after the row's last quad.
+    D, S the light of the fragment's side). Textured quads are listed in UV, QB, QA and
+    sampled after the row's last quad.
 
     Returns (quads, fragments).
     """
@@ -266,8 +265,6 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
     nbx = (W + 1) // 2
     cp, cn, cu = cols[0], cols[1], cols[2]
     base, q = tlevels[0], tlevels[1]
-    wb, hb = tws[base], ths[base]
-    max_aniso = tparams[3] if tcodes[0] >= 2 else 1.0
     faceted = program == FACETED
     nq = 0
     count = 0
@@ -296,14 +293,14 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
                 quad_weights(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4],
                              bary[t, 5], IW[t, 0], IW[t, 1], IW[t, 2], qx, qy, pw)
                 if textured:
-                    # Texture coordinates as sample_2d reads them: float64 of float32.
+                    # The texture coordinates of all four pixels (for the footprint), sampled
+                    # with the row's other textured quads.
                     for c in range(2):
                         quad_smooth(pw, var[v0, cu + c], var[v1, cu + c], var[v2, cu + c], Q, c)
                     for m in range(4):
-                        st[m, 0], st[m, 1] = Q[0, m], Q[1, m]
-                    lam_q, n_q, ms_q, mt_q = footprint_lod(
-                        st[1, 0] - st[0, 0], st[1, 1] - st[0, 1], st[2, 0] - st[0, 0],
-                        st[2, 1] - st[0, 1], wb, hb, max_aniso)
+                        UV[nb, m, 0], UV[nb, m, 1] = Q[0, m], Q[1, m]
+                    QB[nb], QA[nb] = bits, count
+                    nb += 1
                 # The covered fragments' varyings, packed into the row's buffers in pixel
                 # order (faceted: the position of all four, for the derivatives).
                 n = (bits & 1) + (bits >> 1 & 1) + (bits >> 2 & 1) + (bits >> 3)
@@ -331,24 +328,7 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
                                                var[v2, cd + c], D, c, count, bits)
                             quad_smooth_packed(pw, var[v0, cs + c], var[v1, cs + c],
                                                var[v2, cs + c], S, c, count, bits)
-                if textured and n_q <= 1:
-                    # One isotropic footprint for the quad: its covered fragments are sampled
-                    # together, with the row's other such quads.
-                    for m in range(4):
-                        UV[nb, m, 0], UV[nb, m, 1] = Q[0, m], Q[1, m]
-                    QB[nb], QL[nb], QA[nb] = bits, lam_q, count
-                    nb += 1
-                elif textured:
-                    j = count
-                    for m in range(4):
-                        if bits >> m & 1:
-                            a0, a1, a2, a3 = _sample_fragment_by(
-                                sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams,
-                                tborder, st[m, 0], st[m, 1], lam_q, n_q, ms_q, mt_q, 0.0)
-                            B[0, j], B[1, j] = np.float32(a0), np.float32(a1)
-                            B[2, j], B[3, j] = np.float32(a2), np.float32(a3)
-                            j += 1
-                else:
+                if not textured:
                     for c in range(4):
                         for j in range(4):
                             B[c, count + j] = base_color[c]
@@ -381,63 +361,37 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
                 count += n
     if nb:
         _sample_quads_by(sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, nb,
-                         UV, QB, QL, QA, st, use, acc, B)
+                         UV, QB, QA, LOD, st, use, acc, B)
     return nq, count
 
 
 # The texture filters by :func:`sampler_tag` (the length of its tuple), each taking the
-# arguments of _sample_quads_by or _sample_fragment_by; inline overloads as for
-# _light_points, so that _gather_row calls the filter itself.
+# arguments of _sample_quads_by; an inline overload as for _light_points, so that
+# _gather_row calls the filter itself.
 
-def _quads_any(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, lam,
-               at, st, use, acc, out):
-    sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, lam,
-                        at, st, use, acc, out)
+def _quads_any(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, at,
+               lod, st, use, acc, out):
+    sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, at,
+                        lod, st, use, acc, out)
 
 
 def _quads_in_lanes(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits,
-                    lam, at, st, use, acc, out):
+                    at, lod, st, use, acc, out):
     sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
-                                 bits, lam, at, st, use, acc, out)
-
-
-def _fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n, ms,
-              mt, bias):
-    return sample_fragment(data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n,
-                           ms, mt, bias)
-
-
-def _no_fragment(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t, lam_b, n,
-                 ms, mt, bias):
-    return 0.0, 0.0, 0.0, 0.0  # never called: such a stage has no anisotropic footprint
+                                 bits, at, lod, st, use, acc, out)
 
 
 _QUADS_BY_SAMPLER = (_quads_any, _quads_in_lanes)
-_FRAGMENT_BY_SAMPLER = (_fragment, _no_fragment)
 
 
 def _sample_quads_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits,
-                     lam, at, st, use, acc, out):
+                     at, lod, st, use, acc, out):
     """sample_quads_packed, or its vector-lane twin when :func:`sampler_tag` says so."""
     _QUADS_BY_SAMPLER[len(sampler)](sampler, data, offs, ws_, hs_, base, q, codes, params,
-                                    border, n, uv, bits, lam, at, st, use, acc, out)
+                                    border, n, uv, bits, at, lod, st, use, acc, out)
 
 
 @overload(_sample_quads_by, inline="always")
 def _sample_quads_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
-                           bits, lam, at, st, use, acc, out):
+                           bits, at, lod, st, use, acc, out):
     return _QUADS_BY_SAMPLER[len(sampler.types)]
-
-
-def _sample_fragment_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s, t,
-                        lam_b, n, ms, mt, bias):
-    """sample_fragment (an anisotropic footprint); never called for a sampler without
-    anisotropy, whose stage is then compiled without it."""
-    return _FRAGMENT_BY_SAMPLER[len(sampler)](sampler, data, offs, ws_, hs_, base, q, codes,
-                                              params, border, s, t, lam_b, n, ms, mt, bias)
-
-
-@overload(_sample_fragment_by, inline="always")
-def _sample_fragment_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, s,
-                              t, lam_b, n, ms, mt, bias):
-    return _FRAGMENT_BY_SAMPLER[len(sampler.types)]
