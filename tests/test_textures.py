@@ -483,6 +483,12 @@ def test_halving_is_the_weight_contraction_bit_for_bit(h, w):
     out = box_downsample(img, width, height)
     assert out.shape == ref.shape
     assert out.tobytes() == ref.tobytes(), np.count_nonzero(out != ref)
+    # A float32 level (as level 0 comes) is read as float64 as it is summed.
+    img32 = img.astype(np.float32)
+    ref32 = np.einsum("yi,ijc,xj->yxc", wy, img32.astype(np.float64), wx, optimize=True)
+    out32 = box_downsample(img32, width, height)
+    assert out32.dtype == np.float64
+    assert out32.tobytes() == ref32.tobytes(), np.count_nonzero(out32 != ref32)
 
 
 @pytest.mark.parametrize("shape", [(3, 5), (37, 100), (9, 1), (27, 45, 4)])

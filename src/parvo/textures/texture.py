@@ -62,18 +62,27 @@ def box_downsample(image, width, height):
     The weights of :func:`_box_weights` along each axis, contracted with the image. Where
     each axis halves an even size (or stays 1 texel), each sum has two terms, 0.5 a + 0.5 b,
     formed directly in O(hw), over the rows first when h >= w, else over the columns first:
-    the contraction's order, so the same bits (a test compares them).
+    the contraction's order, so the same bits (a test compares them). They are formed as
+    (a + b) 0.5, the same number: halving is exact for the float64 of any float32 texel,
+    which is never subnormal in float64, however many levels down. Returns float64; a
+    float32 ``image`` is read as float64 as it is summed.
     """
-    img = np.asarray(image, np.float64)
+    img = np.asarray(image)
+    if img.dtype != np.float32:
+        img = img.astype(np.float64, copy=False)
     h, w = img.shape[:2]
     if all(n == 2 * m or n == m == 1 for n, m in ((h, height), (w, width))):
         out = img
         for axis in ((0, 1) if h >= w else (1, 0)):
             if out.shape[axis] != (height, width)[axis]:
                 a, b = (out[0::2], out[1::2]) if axis == 0 else (out[:, 0::2], out[:, 1::2])
-                out = a * 0.5
-                out += b * 0.5
-        return out + 0.0  # -0 as +0, as the contraction's sums from +0 give it
+                out = np.add(a, b, dtype=np.float64)
+                out *= 0.5
+        if out is img:
+            return img.astype(np.float64) + 0.0
+        out += 0.0  # -0 as +0, as the contraction's sums from +0 give it
+        return out
+    img = img.astype(np.float64, copy=False)
     wy = _box_weights(h, height)
     wx = _box_weights(w, width)
     return np.einsum("yi,ijc,xj->yxc", wy, img, wx, optimize=True)
@@ -196,8 +205,9 @@ class Texture:
     def generate_mipmaps(self, srgb=False):
         """glGenerateMipmap: levels 1 .. n - 1 by box filtering (sRGB-correct if asked)."""
         n = mip_level_count(self.width, self.height)
-        prev = self._levels[0].astype(np.float64)
+        prev = self._levels[0]  # float32: box_downsample reads it as float64
         if srgb:
+            prev = prev.astype(np.float64)
             prev = np.concatenate([srgb_to_linear(prev[..., :3]), prev[..., 3:]], axis=-1)
         levels = [self._levels[0]]
         for i in range(1, n):
