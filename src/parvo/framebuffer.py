@@ -159,10 +159,11 @@ class Framebuffer:
         """
         if dtype in ("uint8", np.uint8):
             from ._kernels.ops import to_unorm8
+            from .pipeline import in_lanes
 
             # round(c * 255) in float64: 0.7f * 255 = 178.4999... rounds to 178, as in GL.
             out = np.empty(self.color.shape, np.uint8)
-            to_unorm8(self.color, out)
+            in_lanes(to_unorm8, self.color, out)
             return out
         if dtype in ("float32", np.float32):
             return self.color[::-1].copy()

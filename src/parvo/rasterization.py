@@ -95,6 +95,8 @@ def setup_triangles(position, triangles, state, fb_size):
     state : parvo.state.RenderState
     fb_size : (width, height)
     """
+    from .pipeline import in_lanes  # (pipeline imports this module)
+
     vx, vy, vw, vh = state.viewport
     zn, zf = state.depth_range
     width, height = fb_size
@@ -105,11 +107,15 @@ def setup_triangles(position, triangles, state, fb_size):
     per_vertex = _k.window_coords(position, float(vx), float(vy), float(vw), float(vh), zn, zf)
     spare = _Spare.take(len(tris))
     row, *out = spare.arrays if spare is not None else _setup_arrays(len(tris))
-    args = (*per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1, sy1, row, *out)
-    if len(tris) >= SERIAL_SETUP_BELOW:
-        T = _k.setup_triangles(*args)
-    else:
-        T = _on_one_thread(_k.setup_triangles, args)
+    # Small draws on this thread alone: waking the pool's threads costs more than the work.
+    threads = None if len(tris) >= SERIAL_SETUP_BELOW else 1
+    in_lanes(_k.count_drawn, per_vertex[4], per_vertex[5], tris, state.front_ccw, state.cull,
+             row, threads=threads)
+    T = int(row.sum())
+    row[1:] = np.cumsum(row[:-1])  # each block's first row of the outputs
+    row[0] = 0
+    in_lanes(_k.setup_triangles, *per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1,
+             sy1, row, *out, threads=threads)
     X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src = (a[:T] for a in out)
     ntx, nty = -(-width // TILE), -(-height // TILE)
     start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)
@@ -118,19 +124,6 @@ def setup_triangles(position, triangles, state, fb_size):
     if spare is not None:
         weakref.finalize(setup, spare.release)  # its arrays are free again with it
     return setup
-
-
-def _on_one_thread(kernel, args):
-    """A parallel kernel run on the calling thread alone: for small work, for which waking
-    the pool's threads (0.1-0.4 ms each time here) costs more than the work."""
-    import numba
-
-    threads = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        return kernel(*args)
-    finally:
-        numba.set_num_threads(threads)
 
 
 def _setup_arrays(n):
@@ -175,11 +168,13 @@ def resolve_visibility(setup, framebuffer, state):
     the mask allows; a clear not yet written is written first, tile by tile) and returns
     ``vis`` (H, W) int32: the triangle seen at each pixel, -1 where none.
     """
+    from .pipeline import in_lanes  # (pipeline imports this module)
+
     depth, clear = framebuffer.take_depth_clear()
     vis = np.empty(depth.shape, np.int32)  # every pixel written by the kernel's tiles
     s = setup
-    _k.resolve_visibility(s.X, s.Y, s.Z, s.area, s.bias, s.bary, s.bbox, s.start, s.tris,
-                          s.ntx, depth, vis, state.depth_func, state.depth_mask, clear)
+    in_lanes(_k.resolve_visibility, s.X, s.Y, s.Z, s.area, s.bias, s.bary, s.bbox, s.start,
+             s.tris, s.ntx, depth, vis, state.depth_func, state.depth_mask, clear)
     return vis
 
 

@@ -151,15 +151,17 @@ def fragment_ops(color, depth, qx, qy, qmask, q0, q1, rgba, kill, frag_z, depth_
                     color[y, x, c] = o[c]
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def to_unorm8(color, out):
-    """out (H, W, 4) uint8, top row first = round(color * 255) of the window-oriented buffer.
+@njit(cache=True, nogil=True)
+def to_unorm8(lane0, step, color, out):
+    """out (H, W, 4) uint8, top row first = round(color * 255) of the window-oriented buffer,
+    rows lane0, lane0 + step, ... (call it from ``step`` threads, lane0 = 0 .. step - 1; it
+    releases the GIL).
 
     floor(c * 255 + 1/2) in float64, as GL converts to RGBA8 (and as NumPy would). Both
     buffers are C-contiguous; each row is one flat loop, which vectorizes.
     """
     H = color.shape[0]
-    for y in prange(H):
+    for y in range(lane0, H, step):
         src = color[y].ravel()
         dst = out[H - 1 - y].ravel()
         for i in range(src.shape[0]):

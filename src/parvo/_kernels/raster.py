@@ -93,15 +93,33 @@ def _drawn(XV, YV, a, b, c, front_ccw, cull):
     return a2, not culled
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, row, X,
-                    Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src):
-    """Triangle setup: facing, culling, bounding boxes, barycentric planes.
+@njit(cache=True, nogil=True, _nrt=False)
+def count_drawn(lane0, step, XV, YV, tris, front_ccw, cull, row):
+    """The first pass of triangle setup: row[k] = how many triangles of block k of the
+    LANES blocks of ``tris`` are drawn (not degenerate, not culled), for the blocks k =
+    lane0, lane0 + step, ... (call it from ``step`` threads, lane0 = 0 .. step - 1; it
+    releases the GIL). Then row is turned into each block's first row of the outputs (the
+    sum of the counts before it) for :func:`setup_triangles`."""
+    N = tris.shape[0]
+    size = (N + LANES - 1) // LANES
+    for k in range(lane0, LANES, step):
+        count = 0
+        for n in range(k * size, min(N, (k + 1) * size)):
+            count += _drawn(XV, YV, tris[n, 0], tris[n, 1], tris[n, 2], front_ccw, cull)[1]
+        row[k] = count
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def setup_triangles(lane0, step, xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1,
+                    sy1, row, X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src):
+    """Triangle setup: facing, culling, bounding boxes, barycentric planes; blocks lane0,
+    lane0 + step, ... of the LANES blocks of ``tris`` (as :func:`count_drawn`, whose row
+    it takes).
 
     Takes the per-vertex results of :func:`window_coords`. Only the triangles drawn (not
     degenerate, not culled) get a row, in primitive order; ``src`` gives each one's index in
-    ``tris``. Returns T, the number drawn; rows 0 .. T - 1 of the outputs (arrays with at
-    least as many rows as ``tris``; ``row`` (LANES,) int64 is scratch) get:
+    ``tris``. Rows 0 .. T - 1 of the outputs, T the number drawn (arrays with at least as
+    many rows as ``tris``) get:
 
     X, Y (T, 3) int64 fixed-point window coordinates (ccw order), Z (T, 3) float64 window
     depth, IW (T, 3) float64 1/w_clip, vid (T, 3) vertex ids in that order, prov (T,) int64
@@ -112,22 +130,12 @@ def setup_triangles(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1
     ``barycentrics``) and src (T,) int64.
     """
     N = tris.shape[0]
-    # Triangles in LANES blocks: how many each draws, then where its first one goes (row[k]).
     size = (N + LANES - 1) // LANES
-    for k in prange(LANES):
-        count = 0
-        for n in range(k * size, min(N, (k + 1) * size)):
-            count += _drawn(XV, YV, tris[n, 0], tris[n, 1], tris[n, 2], front_ccw, cull)[1]
-        row[k] = count
-    total = 0
-    for k in range(LANES):
-        total, row[k] = total + row[k], total
-    for k in prange(LANES):
+    for k in range(lane0, LANES, step):
         t = row[k]
         for n in range(k * size, min(N, (k + 1) * size)):
             t += _setup_one(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, n,
                             t, X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src)
-    return total
 
 
 @njit(cache=True, inline="always")
@@ -312,10 +320,12 @@ def depth_passes(func, z, stored):
     return False
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def resolve_visibility(X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth, vis,
-                       depth_func, depth_mask, clear_depth):
-    """Opaque draws: the winning triangle of every pixel, in primitive order.
+@njit(cache=True, nogil=True, _nrt=False)
+def resolve_visibility(lane0, step, X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth,
+                       vis, depth_func, depth_mask, clear_depth):
+    """Opaque draws: the winning triangle of every pixel, in primitive order; tiles lane0,
+    lane0 + LANES, ... dealt to lanes lane0, lane0 + step, ... (call it from ``step``
+    threads, lane0 = 0 .. step - 1; it releases the GIL).
 
     For each covered pixel centre, in primitive order, the depth test (func < 0: disabled,
     every fragment passes) decides whether the triangle replaces the pixel's winner in ``vis``
@@ -326,7 +336,7 @@ def resolve_visibility(X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth,
     """
     ntiles = start.shape[0] - 1
     # Tiles dealt to LANES lanes in turn: each thread gets tiles from the whole image.
-    for lane in prange(LANES):
+    for lane in range(lane0, LANES, step):
         for tile in range(lane, ntiles, LANES):
             _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
                           depth_func, depth_mask, clear_depth)

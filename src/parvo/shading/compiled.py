@@ -14,7 +14,7 @@ emission constant).
 
 import numpy as np
 
-from ..pipeline import pool_threads, thread_pool
+from ..pipeline import in_lanes
 from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT, kernel_tag,
                               sampler_tag, shade_visible)
 from ..textures import Texture
@@ -105,17 +105,10 @@ def _stage(program, u, layout):
         if clear is None:
             clear = _NO_CLEAR
 
-        def lanes(lane0, step):
-            shade_visible(lane0, step, program, kernel, sampler, vis, setup.start, setup.ntx,
-                          setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
-                          clipped.varyings, *args, color, state.color_mask, clear, counts)
-
-        threads = pool_threads()
-        if threads == 1:
-            lanes(0, 1)
-        else:
-            # Each lane writes only its own rows of pixels: the same image on any thread count.
-            list(thread_pool(threads).map(lanes, range(threads), [threads] * threads))
+        # Each lane writes only its own rows of pixels: the same image on any thread count.
+        in_lanes(shade_visible, program, kernel, sampler, vis, setup.start, setup.ntx, setup.IW,
+                 setup.vid, setup.prov, setup.bary, setup.front, clipped.varyings, *args, color,
+                 state.color_mask, clear, counts)
         quads, fragments = counts.sum(axis=0)
         return int(quads), int(fragments)
 
