@@ -76,7 +76,7 @@ def _linear_axis(c, n, mode):
     return wrap(i0, n, mode), wrap(i0 + 1, n, mode), alpha
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, error_model="numpy")
 def filter_level(data, off, w, h, s, t, linear, ws, wt, border, weight, o0, o1, o2, o3):
     """(o0, o1, o2, o3) + ``weight`` x the NEAREST or LINEAR sample of one level at (s, t).
 
@@ -158,7 +158,7 @@ def _sample_lod(data, offs, ws_, hs_, base, q, codes, border, s, t, lam, weight,
                         weight * f, o0, o1, o2, o3)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, error_model="numpy")
 def filter_level_quad(data, off, w, h, st, use, linear, ws, wt, border, weight, acc):
     """acc[m] += weight x :func:`filter_level` at st[m] for the fragments m of a quad with
     use[m]: the same operations in the same order; where no texel read is the border's, the
