@@ -204,6 +204,7 @@ def sample_quad(data, offs, ws_, hs_, base, q, codes, params, border, st, use, l
 @njit(cache=True, _nrt=False, inline="always")
 def _quad_any_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b, bias,
                      acc):
+    # sample_quad's body, compiled into sample_quads_packed's loop as well.
     d1, d2, f, lin, two = _quad_levels(codes, params, base, q, st, use, lam_b, bias, acc)
     ws, wt = codes[2], codes[3]
     # LINEAR with both axes repeating on levels whose sizes are powers of two (the usual
@@ -237,6 +238,7 @@ def sample_quad_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, s
 @njit(cache=True, _nrt=False, inline="always")
 def _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
                        bias, acc):
+    # sample_quad_in_lanes's body, compiled into sample_quads_packed_in_lanes's loop too.
     d1, d2, f, lin, two = _quad_levels(codes, params, base, q, st, use, lam_b, bias, acc)
     if not two:
         blend_quad_repeat(acc, data, offs[d1], ws_[d1], hs_[d1], 1.0, st, use)

@@ -3,15 +3,16 @@
 For an opaque draw, after visibility is resolved, one pass over the visibility buffer does
 what the NumPy path does in several: form each 2x2 quad (as :func:`raster.visible_quads`),
 interpolate its varyings (as :func:`interp.interpolate_quads`), sample the base colour
-(as :func:`sampling.sample_2d`, the quad's level of detail from its lower-left pixel), light it (:func:`lighting.light_batch`) and write the covered pixels (as
-:func:`ops.write_visible`). Every step calls the same functions or repeats the same float32
-and float64 expressions as the NumPy path, so the two give the same bits; a test checks it.
+(as :func:`sampling.sample_2d`, the quad's level of detail from its lower-left pixel), light
+it (:func:`lighting.light_batch`) and write the covered pixels (as :func:`ops.write_visible`).
+Every step calls the same functions or repeats the same float32 and float64 expressions as
+the NumPy path, so the two give the same bits; a test checks it.
 
 Work goes row of 2x2 blocks by row: the covered fragments of a row are gathered into
 structure-of-arrays buffers, then textured (:func:`sampling.sample_quads_packed`) and lit
 stage by stage over the whole row, so the square roots, logarithms and divisions of many
-fragments overlap instead of waiting on each other. A quad's four pixels
-are interpolated together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
+fragments overlap instead of waiting on each other. A quad's four pixels are interpolated
+together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
 """
 
 import numpy as np
