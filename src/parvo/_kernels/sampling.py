@@ -226,19 +226,11 @@ def _quad_any_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, u
                       acc)
 
 
-@njit(cache=True, _nrt=False)
-def sample_quad_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
-                         bias, acc):
-    """:func:`sample_quad` for a sampler whose every sample takes the vector-lane filters
-    (:func:`filters_in_lanes`): the same result, compiled without the general filters."""
-    _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
-                       bias, acc)
-
-
 @njit(cache=True, _nrt=False, inline="always")
 def _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use, lam_b,
                        bias, acc):
-    # sample_quad_in_lanes's body, compiled into sample_quads_packed_in_lanes's loop too.
+    """:func:`sample_quad` for a sampler whose every sample takes the vector-lane filters
+    (:func:`filters_in_lanes`): the same result, compiled without the general filters."""
     d1, d2, f, lin, two = _quad_levels(codes, params, base, q, st, use, lam_b, bias, acc)
     if not two:
         blend_quad_repeat(acc, data, offs[d1], ws_[d1], hs_[d1], 1.0, st, use)

@@ -79,7 +79,7 @@ def box_downsample(image, width, height):
                 out = np.add(a, b, dtype=np.float64)
                 out *= 0.5
         if out is img:
-            return img.astype(np.float64) + 0.0
+            return np.add(img, 0.0, dtype=np.float64)
         out += 0.0  # -0 as +0, as the contraction's sums from +0 give it
         return out
     img = img.astype(np.float64, copy=False)
