@@ -17,7 +17,6 @@ together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
 
 import numpy as np
 from numba import njit
-from numba.extending import overload
 
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01, fill_row
@@ -157,10 +156,21 @@ def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind
             Nn[0, i] = SG[i] * Nn[0, i]
             Nn[1, i] = SG[i] * Nn[1, i]
             Nn[2, i] = SG[i] * Nn[2, i]
-    # ... then lighting(), toon_fragment's bands and highlight or gooch_fragment's tones.
-    _light_points(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
-                  lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                  local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T)
+    # ... then lighting(), toon_fragment's bands and highlight or gooch_fragment's tones: the
+    # kernel kernel_tag names. The tag's length is a constant of the compiled stage, so the
+    # compiler keeps that branch alone (GOURAUD and UNLIT take none: their light is given).
+    if len(kernel) == 0:
+        light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
+                    attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D,
+                    S, T)
+    elif len(kernel) == 1:
+        toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
+                   attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
+                   bands, threshold, D, S, T)
+    elif len(kernel) == 2:
+        gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
+                    attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
+                    cool, warm, gooch[2], gooch[3], specular, D, S, T)
     # emission + base * diffuse + specular * specular light (unlit: base + emission),
     # alpha from the base, clamped: into D and B[3], vector loops (one per program: a branch
     # inside keeps the compiler from vectorizing) ...
@@ -191,63 +201,6 @@ def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind
                     color[y, x, c] = D[c, i]
             if cmask[3]:
                 color[y, x, 3] = B[3, i]
-
-
-# The lighting kernels by :func:`kernel_tag`, each taking the arguments of _light_points.
-# Plain functions: the overload below compiles the one a stage needs into _finish_row itself
-# (inline), so the stage calls the batch kernel directly; every njit function between them
-# would be linked and compiled again with all the code it calls.
-
-def _lit(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
-         attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
-         threshold, cool, warm, gooch, specular, D, S, T):
-    light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
-                attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S, T)
-
-
-def _toon(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
-          attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
-          threshold, cool, warm, gooch, specular, D, S, T):
-    toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
-               attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
-               threshold, D, S, T)
-
-
-def _tones(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
-           attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
-           threshold, cool, warm, gooch, specular, D, S, T):
-    gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor, attenuation,
-                cos_cutoff, exponent, shininess, phong_model, local_viewer, cool, warm,
-                gooch[2], gooch[3], specular, D, S, T)
-
-
-def _unlit(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction, lcolor,
-           attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
-           threshold, cool, warm, gooch, specular, D, S, T):
-    pass  # GOURAUD (light from the vertex processor) and UNLIT
-
-
-_BY_KERNEL = (_lit, _toon, _tones, _unlit)
-
-
-def _light_points(kernel, count, P, Nn, B, ambient, kind, position, to_light, spot_direction,
-                  lcolor, attenuation, cos_cutoff, exponent, shininess, phong_model,
-                  local_viewer, bands, threshold, cool, warm, gooch, specular, D, S, T):
-    """The light of the fragments gathered from a row into D and S, by the kernel that
-    :func:`kernel_tag` names."""
-    _BY_KERNEL[len(kernel)](kernel, count, P, Nn, B, ambient, kind, position, to_light,
-                            spot_direction, lcolor, attenuation, cos_cutoff, exponent,
-                            shininess, phong_model, local_viewer, bands, threshold, cool, warm,
-                            gooch, specular, D, S, T)
-
-
-@overload(_light_points, inline="always")
-def _light_points_typer(kernel, count, P, Nn, B, ambient, kind, position, to_light,
-                        spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
-                        phong_model, local_viewer, bands, threshold, cool, warm, gooch,
-                        specular, D, S, T):
-    # Compiled with the one kernel the tag's type names.
-    return _BY_KERNEL[len(kernel.types)]
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -360,39 +313,16 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
                         Nn[2, j] = ax * by_ - ay * bx_
                         j += 1
                 count += n
-    if nb:
-        _sample_quads_by(sampler, tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, nb,
-                         UV, QB, QA, LOD, st, use, acc, B)
+    # The row's textured quads: by the vector-lane filters alone where sampler_tag says
+    # they take every sample (the tag's length, a constant, keeps one branch).
+    # (nb as int64: typed while it still looks like the literal 0, the call would compile
+    # the filter for that too.)
+    nt = np.int64(nb)
+    if len(sampler) == 1:
+        if nt:
+            sample_quads_packed_in_lanes(tdata, toffs, tws, ths, base, q, tcodes, tparams,
+                                         tborder, nt, UV, QB, QA, LOD, st, use, acc, B)
+    elif nt:
+        sample_quads_packed(tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, nt, UV,
+                            QB, QA, LOD, st, use, acc, B)
     return nq, count
-
-
-# The texture filters by :func:`sampler_tag` (the length of its tuple), each taking the
-# arguments of _sample_quads_by; an inline overload as for _light_points, so that
-# _gather_row calls the filter itself.
-
-def _quads_any(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, at,
-               lod, st, use, acc, out):
-    sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits, at,
-                        lod, st, use, acc, out)
-
-
-def _quads_in_lanes(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits,
-                    at, lod, st, use, acc, out):
-    sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
-                                 bits, at, lod, st, use, acc, out)
-
-
-_QUADS_BY_SAMPLER = (_quads_any, _quads_in_lanes)
-
-
-def _sample_quads_by(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv, bits,
-                     at, lod, st, use, acc, out):
-    """sample_quads_packed, or its vector-lane twin when :func:`sampler_tag` says so."""
-    _QUADS_BY_SAMPLER[len(sampler)](sampler, data, offs, ws_, hs_, base, q, codes, params,
-                                    border, n, uv, bits, at, lod, st, use, acc, out)
-
-
-@overload(_sample_quads_by, inline="always")
-def _sample_quads_by_typer(sampler, data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
-                           bits, at, lod, st, use, acc, out):
-    return _QUADS_BY_SAMPLER[len(sampler.types)]
