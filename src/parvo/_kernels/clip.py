@@ -179,7 +179,9 @@ def clip_polygons(pos, var, flat, nop, tris, to_clip, g, w_eps, base, out_pos, o
                 P[0, i, c] = pos[v, c]
             for c in range(K):
                 V[0, i, c] = var[tris[t, 2] if flat[c] else v, c]
-        n, s = 3, 0
+        # int64 from the start: typed as the literals 3 and 0 on a first look, the call
+        # below would also compile _clip_pass for those.
+        n, s = np.int64(3), np.int64(0)
         for plane in range(7):
             if n == 0:
                 break

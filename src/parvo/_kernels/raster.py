@@ -484,10 +484,12 @@ def visible_quads(vis, ntx, nty):
     count = np.zeros(ntiles + 1, np.int64)
     n64, n32, n8 = np.empty(0, np.int64), np.empty(0, np.int32), np.empty(0, np.uint8)
     for tile in prange(ntiles):
-        count[tile + 1] = _tile_quads(vis, tile, ntx, 0, n64, n32, n32, n8)
+        # (tile and n as int64, not the parallel loop's unsigned index and the literal 0:
+        # one compiled _tile_quads for both calls)
+        count[tile + 1] = _tile_quads(vis, np.int64(tile), ntx, np.int64(0), n64, n32, n32, n8)
     offs, tri, qxs, qys, mask = _quad_arrays(count)
     for tile in prange(ntiles):
-        _tile_quads(vis, tile, ntx, offs[tile], tri, qxs, qys, mask)
+        _tile_quads(vis, np.int64(tile), ntx, offs[tile], tri, qxs, qys, mask)
     return tri, qxs, qys, mask
 
 
