@@ -24,9 +24,11 @@ from .models import light_arrays
 __all__ = ["phong_visible", "faceted_visible", "gouraud_visible", "toon_visible",
            "gooch_visible", "unlit_visible"]
 
+# The sampler arrays of a draw without a texture: of the dtypes Texture.sampler_arrays gives,
+# so that with the same tags the stage compiled for a textured draw serves it too.
 _NO_TEXTURE = (np.zeros((1, 4), np.float32), np.zeros(1, np.int64), np.ones(1, np.int64),
-               np.ones(1, np.int64), np.zeros(2, np.int64), np.zeros(4, np.int32),
-               np.zeros(4, np.float64), np.zeros(4, np.float32))
+               np.ones(1, np.int64), np.zeros(2, np.int64), np.zeros(4, np.int64),
+               np.zeros(4, np.float64), np.zeros(4, np.float64))
 _NO_CLEAR = np.zeros(0, np.float32)  # shade_visible's clear colour when there is none
 
 
