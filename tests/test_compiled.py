@@ -110,6 +110,43 @@ def test_the_stage_variant_follows_the_sampler_state():
     assert sampler_tag(nearest.sampler_arrays()) == general
 
 
+def test_an_untextured_draw_passes_a_sampler_of_the_real_dtypes():
+    # Then the stage compiled for a textured draw of the program also serves an untextured
+    # one (with the same tags) instead of being compiled again for other argument types.
+    from parvo.shading.compiled import _NO_TEXTURE
+
+    real = _texture(size=(64, 16)).sampler_arrays()
+    assert [(a.dtype, a.ndim) for a in _NO_TEXTURE] == [(a.dtype, a.ndim) for a in real]
+
+
+def test_no_kernel_is_compiled_for_literal_argument_types():
+    # A kernel called from another with a value the compiler first sees as a constant (0 before
+    # a loop counts up) is compiled for that literal's type as well as for int64, a second
+    # compile of the whole kernel for nothing.
+    import importlib
+    import pkgutil
+
+    from numba import types
+    from numba.core.dispatcher import Dispatcher
+
+    import parvo._kernels
+
+    for name in ("textured, trilinear", "textured, trilinear, power-of-two sizes"):
+        case = CASES[name]
+        _draw(programs.phong, case["material"], LIGHTS["point"])
+        _draw(_plain(programs.phong), case["material"], LIGHTS["point"])
+    checked = 0
+    for info in pkgutil.iter_modules(parvo._kernels.__path__):
+        module = importlib.import_module(f"parvo._kernels.{info.name}")
+        for attr, kernel in vars(module).items():
+            if isinstance(kernel, Dispatcher) and kernel.__module__ == module.__name__:
+                for sig in kernel.signatures:
+                    checked += 1
+                    literal = [t for t in sig if isinstance(t, types.Literal)]
+                    assert not literal, f"{info.name}.{attr} compiled for {literal}"
+    assert checked > 20
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_compiled_phong_matches_the_numpy_shaders(name):
     _check_same(programs.phong, CASES[name])
