@@ -805,3 +805,39 @@ def test_anisotropic_samples_cover_the_footprint_even_when_lambda_is_magnificati
     s0, t0, ds, dt = 33.5 / n, 0.5, 8.0 / n, 0.5 / n
     uv = np.array([[s0, t0], [s0 + ds, t0], [s0, t0 + dt], [s0 + ds, t0 + dt]])
     assert parvo.texture(tex, uv)[0, 0] == pytest.approx(0.5, abs=1e-6)
+
+
+@pytest.mark.parametrize("min_filter", ["linear_mipmap_linear", "linear_mipmap_nearest",
+                                        "linear"])
+def test_texture_by_the_vector_lane_filters_is_the_general_kernel(min_filter):
+    # texture() from a shader's chunk samples a texture that the vector-lane filters take
+    # (power-of-two levels, LINEAR, repeating, isotropic) with a kernel of those filters
+    # alone; it must give the general kernel's bits: coordinates near and far, footprints
+    # of every size, non-finite ones, float32 and float64, with and without a bias.
+    from parvo._kernels import sampling
+
+    rng = np.random.default_rng(5)
+    img = rng.integers(0, 256, (64, 32, 4), dtype=np.uint8)
+    tex = parvo.Texture(img, mipmaps=min_filter != "linear", min_filter=min_filter,
+                        lod_bias=0.25)
+    arrays = tex.sampler_arrays()
+    assert sampling.filters_in_lanes(arrays)
+    quads = 3 * sampling.QUAD_BLOCK + 5  # blocks of footprints, and a last part-block
+    centre = rng.uniform(-3.0, 3.0, (quads, 1, 2))
+    size = 10.0 ** rng.uniform(-4.0, 0.5, (quads, 1, 1))
+    uv = (centre + size * rng.standard_normal((quads, 4, 2))).reshape(-1, 2)
+    uv[::37] = np.nan
+    uv[5::41, 0] = np.inf
+    uv[7::43, 1] = 1e30
+    for coords in (uv.astype(np.float32), uv):
+        for bias in (0.0, -1.5, 2.25):
+            general, lanes = (np.empty((len(uv), 4), np.float32) for _ in range(2))
+            sampling.sample_quads_serial(*arrays, coords, bias, general)
+            sampling.sample_quads_serial_in_lanes(
+                *arrays, coords.reshape(-1, 4, 2), bias, np.empty((4, sampling.QUAD_BLOCK)),
+                np.empty((4, 2)), np.empty(4, np.bool_), np.empty((4, 4)), lanes)
+            assert lanes.tobytes() == general.tobytes()
+    # What a compiled shader gets: a LaneSampler for this texture, a Sampler otherwise.
+    assert type(tex.shader_sampler()).__name__ == "LaneSampler"
+    clamped = parvo.Texture(img, mipmaps=True, min_filter=min_filter, wrap_s="clamp_to_edge")
+    assert type(clamped.shader_sampler()).__name__ == "Sampler"

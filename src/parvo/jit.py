@@ -27,7 +27,9 @@ What it gets are named tuples, which Numba compiles:
     ``f.discard(mask)``).
 ``u`` (:func:`uniform_inputs`)
     every uniform by name: numbers and bools as they are, arrays as arrays (lists and tuples
-    of numbers become arrays), a :class:`parvo.Texture` as its :data:`~parvo.textures.Sampler`,
+    of numbers become arrays), a :class:`parvo.Texture` as its :data:`~parvo.textures.Sampler`
+    (a :data:`~parvo.textures.texture.LaneSampler`, with the same fields, for the usual
+    mipmapped texture that the vector-lane filters take),
     a :class:`parvo.shading.EyeLights` as its :data:`~parvo.shading.lights.LightArrays`.
 
 Inside the shader, ``parvo.texture``, ``textureLod``, ``textureGrad``, ``textureSize``,
@@ -106,7 +108,7 @@ def uniform_inputs(uniforms):
     for name, value in uniforms.items():
         _check_name(name, "uniform")
         if isinstance(value, Texture):
-            value = value.sampler_arrays()
+            value = value.shader_sampler()
         elif isinstance(value, EyeLights):
             value = value.arrays()
         elif isinstance(value, (bool, int, float, np.bool_, np.number)):

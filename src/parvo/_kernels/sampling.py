@@ -251,7 +251,7 @@ def sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n,
     One call for a row's quads rather than one a quad (the arrays a call passes cost more
     than a quad's filtering), the footprints first, all together, so that their square
     roots and logarithms overlap."""
-    _footprints(n, uv, ws_[base], hs_[base], params[3] if codes[0] >= 2 else 1.0, lod)
+    _footprints(0, n, uv, ws_[base], hs_[base], params[3] if codes[0] >= 2 else 1.0, lod)
     for k in range(n):
         if lod[1, k] <= 1.0:
             # One isotropic footprint for the quad: its covered fragments sampled together.
@@ -277,7 +277,7 @@ def sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, b
                                  bits, at, lod, st, use, acc, out):
     """:func:`sample_quads_packed` for a sampler that :func:`filters_in_lanes` accepts (every
     footprint isotropic), compiled with the vector-lane filters alone."""
-    _footprints(n, uv, ws_[base], hs_[base], 1.0, lod)
+    _footprints(0, n, uv, ws_[base], hs_[base], 1.0, lod)
     for k in range(n):
         _load_quad(uv, bits[k], k, st, use)
         _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use,
@@ -286,15 +286,17 @@ def sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, b
 
 
 @njit(cache=True, inline="always")
-def _footprints(n, uv, wb, hb, max_aniso, lod):
-    """lod[:, k] = :func:`footprint_lod` of quad k (lambda_base, N, major axis ds, dt), from
-    the differences of its pixels' coordinates: right minus left, top minus bottom."""
+def _footprints(k0, n, uv, wb, hb, max_aniso, lod):
+    """lod[:, k] = :func:`footprint_lod` of quad k0 + k, k < n (lambda_base, N, major axis ds,
+    dt), from the differences of its pixels' coordinates: right minus left, top minus
+    bottom."""
     for k in range(n):
-        s0, t0 = np.float64(uv[k, 0, 0]), np.float64(uv[k, 0, 1])
-        lam, n_q, ms, mt = footprint_lod(np.float64(uv[k, 1, 0]) - s0,
-                                         np.float64(uv[k, 1, 1]) - t0,
-                                         np.float64(uv[k, 2, 0]) - s0,
-                                         np.float64(uv[k, 2, 1]) - t0, wb, hb, max_aniso)
+        j = k0 + k
+        s0, t0 = np.float64(uv[j, 0, 0]), np.float64(uv[j, 0, 1])
+        lam, n_q, ms, mt = footprint_lod(np.float64(uv[j, 1, 0]) - s0,
+                                         np.float64(uv[j, 1, 1]) - t0,
+                                         np.float64(uv[j, 2, 0]) - s0,
+                                         np.float64(uv[j, 2, 1]) - t0, wb, hb, max_aniso)
         lod[0, k], lod[1, k], lod[2, k], lod[3, k] = lam, n_q, ms, mt
 
 
@@ -463,6 +465,35 @@ def sample_quads_serial(data, offs, ws_, hs_, levels, codes, params, border, uv,
                     sample_fragment(data, offs, ws_, hs_, base, q, codes, params, border,
                                     st[m, 0], st[m, 1], lam, n, ms, mt, bias)
 
+
+
+
+# sample_quads_serial_in_lanes finds the footprints of this many quads at a time.
+QUAD_BLOCK = 64
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def sample_quads_serial_in_lanes(data, offs, ws_, hs_, levels, codes, params, border, uv, bias,
+                                 lod, st, use, acc, out):
+    """:func:`sample_quads_serial` for a sampler that :func:`filters_in_lanes` accepts, with
+    ``uv`` as (F / 4, 4, 2), a quad a row, and compiled without the general filters: as a
+    compiled stage samples a row (:func:`sample_quads_packed_in_lanes`), the footprints of
+    QUAD_BLOCK quads first, all together, then their samples by the vector-lane filters. The
+    same result. ``lod`` (4, QUAD_BLOCK) float64, ``st`` (4, 2), ``use`` (4,) bool, ``acc``
+    (4, 4): scratch (no reference counting: nothing is allocated)."""
+    base, q = levels[0], levels[1]
+    nq = uv.shape[0]
+    for k0 in range(0, nq, QUAD_BLOCK):
+        n = min(QUAD_BLOCK, nq - k0)
+        _footprints(k0, n, uv, ws_[base], hs_[base], 1.0, lod)
+        for k in range(n):
+            _load_quad(uv, 15, k0 + k, st, use)
+            _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use,
+                               lod[0, k], bias, acc)
+            f = 4 * (k0 + k)
+            for m in range(4):
+                for c in range(4):
+                    out[f + m, c] = acc[m, c]
 
 @njit(cache=True, _nrt=False)
 def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,

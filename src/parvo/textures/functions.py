@@ -21,7 +21,7 @@ from numba.extending import overload
 
 from .._kernels import sampling as _k
 from ..errors import ShapeError
-from .texture import Sampler, Texture
+from .texture import LaneSampler, Sampler, Texture
 
 __all__ = ["texture", "textureLod", "textureGrad", "texelFetch", "textureSize",
            "textureQueryLod"]
@@ -78,8 +78,17 @@ def texture(sampler, uv, bias=0.0):
         # In a shader's chunk, which has a thread of its own: one bias for all, quad by quad
         # from the coordinates as they are, on this thread. The same result.
         out = np.empty((len(a), 4), np.float32)
-        _k.sample_quads_serial(*sampler.sampler_arrays(), np.ascontiguousarray(a),
-                               float(bias), out)
+        arrays = sampler.sampler_arrays()
+        a = np.ascontiguousarray(a)
+        if _k.filters_in_lanes(arrays):
+            # The usual mipmapped texture: by the vector-lane filters alone, a kernel with
+            # less to compile and faster to run.
+            scratch = (np.empty((4, _k.QUAD_BLOCK)), np.empty((4, 2)), np.empty(4, np.bool_),
+                       np.empty((4, 4)))
+            _k.sample_quads_serial_in_lanes(*arrays, a.reshape(-1, 4, 2), float(bias), *scratch,
+                                            out)
+        else:
+            _k.sample_quads_serial(*arrays, a, float(bias), out)
         return out
     st = np.ascontiguousarray(a, dtype=np.float64)
     return _run(sampler, st, 0, _NO_GRADS, _NONE, _per_fragment(bias, len(st), "texture", "bias"))
@@ -163,7 +172,7 @@ def textureQueryLod(sampler, uv):
 # the sampler is the texture's :data:`Sampler` tuple: the same kernels, on the shader's thread.
 
 def _is_sampler(t):
-    return isinstance(t, types.BaseNamedTuple) and t.instance_class is Sampler
+    return isinstance(t, types.BaseNamedTuple) and t.instance_class in (Sampler, LaneSampler)
 
 
 @njit(nogil=True, cache=True)
@@ -198,6 +207,22 @@ def _texture_jit(sampler, uv, bias=0.0):
             return _jit_sample(sampler, uv, 0, np.zeros((0, 4)), np.zeros(0),
                                _jit_per_fragment(bias, uv.shape[0]))
         return per_fragment_bias
+
+    if sampler.instance_class is LaneSampler:
+        def in_lanes(sampler, uv, bias=0.0):
+            # As texture() from NumPy for such a texture: the vector-lane filters alone.
+            _check_quads(uv)
+            if uv.shape[1] != 2:
+                raise ValueError("texture functions: coordinates must be an (F, 2) array")
+            out = np.empty((uv.shape[0], 4), np.float32)
+            s = sampler
+            quads = np.ascontiguousarray(uv).reshape((uv.shape[0] // 4, 4, 2))
+            _k.sample_quads_serial_in_lanes(s.data, s.offs, s.ws, s.hs, s.levels, s.codes,
+                                            s.params, s.border, quads, np.float64(bias),
+                                            np.empty((4, _k.QUAD_BLOCK)), np.empty((4, 2)),
+                                            np.empty(4, np.bool_), np.empty((4, 4)), out)
+            return out
+        return in_lanes
 
     def one_bias(sampler, uv, bias=0.0):
         # One bias for every fragment: quad by quad, reading uv as it is.

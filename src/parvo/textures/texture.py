@@ -20,6 +20,10 @@ MAX_TEXTURE_SIZE = 16384
 
 #: A texture as the sampling kernels and compiled shaders take it (:meth:`Texture.sampler_arrays`).
 Sampler = namedtuple("Sampler", "data offs ws hs levels codes params border")
+#: A :data:`Sampler` as a compiled shader gets it for a texture whose every sample takes the
+#: vector-lane filters (``_kernels.sampling.filters_in_lanes``): the same fields, as a type of
+#: its own, so that the shader's ``texture`` is compiled with those filters alone.
+LaneSampler = namedtuple("LaneSampler", Sampler._fields)
 
 
 def mip_level_count(width, height):
@@ -329,6 +333,14 @@ class Texture:
         data, offs, ws, hs = self.packed()
         return Sampler(data, offs, ws, hs, np.array([self.base_level, self.q], np.int64),
                        self.state.codes(), self.state.params(), self.border())
+
+    def shader_sampler(self):
+        """:meth:`sampler_arrays` for a compiled shader: a :data:`LaneSampler` where every
+        sample takes the vector-lane filters, else the :data:`Sampler`."""
+        from .._kernels.sampling import filters_in_lanes  # (the kernels import this package)
+
+        arrays = self.sampler_arrays()
+        return LaneSampler(*arrays) if filters_in_lanes(arrays) else arrays
 
     def __repr__(self):
         return (f"Texture({self.width}x{self.height}, {self.channels} channels, "
