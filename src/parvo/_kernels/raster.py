@@ -421,12 +421,14 @@ def _depth_at(x, dy, o0, l1x, l1y, l2x, l2y, z0, z1, z2):
     return np.float32(z0 + l1 * (z1 - z0) + l2 * (z2 - z0))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _edge_run(c, d, n, lo, hi):
     """Narrow [lo, hi] to the i in [0, n] with c + i d >= 0.
 
     The bound is first estimated by a float64 division (an integer one costs far more),
-    then moved until the integer test holds exactly: the result is exact.
+    then moved until the integer test holds exactly: the result is exact. (Compiled once
+    and called, rather than inlined three times into every caller: visibility compiles in
+    0.5-1.5 s less, and runs as fast.)
     """
     if d > 0:
         # The least i with c + i d >= 0.
@@ -458,7 +460,7 @@ def _covered_run(c0, c1, c2, d0, d1, d2, n):
         while hi > lo and not (c0 + hi * d0 >= 0 and c1 + hi * d1 >= 0 and c2 + hi * d2 >= 0):
             hi -= 1
         return lo, hi
-    lo, hi = _edge_run(c0, d0, n, 0, n)
+    lo, hi = _edge_run(c0, d0, n, np.int64(0), n)  # int64: one compiled _edge_run
     lo, hi = _edge_run(c1, d1, n, lo, hi)
     return _edge_run(c2, d2, n, lo, hi)
 
