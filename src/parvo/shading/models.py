@@ -486,9 +486,16 @@ def _shininess_rows_typer(s, n):
 
 
 @njit(cache=True, nogil=True)
-def _lighting_rows(lights, position, normal, shininess, specular_model, local_viewer):
+def _specular_is_phong(specular_model):
     if specular_model != "blinn_phong" and specular_model != "phong":
         raise ValueError("specular_model must be 'blinn_phong' or 'phong'")
+    return specular_model == "phong"
+
+
+@njit(cache=True, nogil=True)
+def _lighting_rows(lights, position, normal, shininess, phong, local_viewer):
+    # ``phong`` and ``local_viewer`` as plain bools, not the literals of a shader's default
+    # arguments: one compiled function however a shader passes them.
     p, n = _rows2d(position), _rows2d(normal)
     if p.shape[1] != 3 or n.shape[1] != 3 or p.shape[0] != n.shape[0]:
         raise ValueError("position and normal must be (F, 3) arrays with the same rows")
@@ -498,7 +505,7 @@ def _lighting_rows(lights, position, normal, shininess, specular_model, local_vi
     D, S = np.empty((F, 3), np.float32), np.empty((F, 3), np.float32)
     light_rows(p, n, lights.ambient, lights.kind, lights.position, lights.to_light,
                lights.spot_direction, lights.color, lights.attenuation, lights.cos_cutoff,
-               lights.exponent, s, specular_model == "phong", local_viewer, D, S)
+               lights.exponent, s, phong, local_viewer, D, S)
     return D, S
 
 
@@ -510,8 +517,8 @@ def _lighting_jit(lights, position, normal, shininess=32.0, specular_model="blin
 
     def impl(lights, position, normal, shininess=32.0, specular_model="blinn_phong",
              local_viewer=True):
-        return _lighting_rows(lights, position, normal, shininess, specular_model,
-                              local_viewer)
+        return _lighting_rows(lights, position, normal, shininess,
+                              _specular_is_phong(specular_model), bool(local_viewer))
     return impl
 
 
@@ -541,8 +548,8 @@ def _shade_jit(lights, position, normal, base_color=(0.8, 0.8, 0.8), specular=(0
     def impl(lights, position, normal, base_color=(0.8, 0.8, 0.8), specular=(0.5, 0.5, 0.5),
              shininess=32.0, emission=(0.0, 0.0, 0.0), specular_model="blinn_phong",
              local_viewer=True):
-        d, s = _lighting_rows(lights, position, normal, shininess, specular_model,
-                              local_viewer)
+        d, s = _lighting_rows(lights, position, normal, shininess,
+                              _specular_is_phong(specular_model), bool(local_viewer))
         return _shade_rows(d, s, _colour_rows(base_color), _colour_rows(specular),
                            _colour_rows(emission))
     return impl

@@ -176,7 +176,10 @@ def _is_sampler(t):
 
 
 @njit(nogil=True, cache=True)
-def _jit_sample(sampler, uv, mode, grads, lods, bias):
+def _jit_sample(data, offs, ws, hs, levels, codes, params, border, uv, mode, grads, lods,
+                bias):
+    # The sampler's arrays one by one (a Sampler and a LaneSampler share one compiled
+    # function); ``mode`` an int64, never a literal (one compiled function for all modes).
     F = uv.shape[0]
     if uv.shape[1] != 2:
         raise ValueError("texture functions: coordinates must be an (F, 2) array")
@@ -184,9 +187,8 @@ def _jit_sample(sampler, uv, mode, grads, lods, bias):
     for i in range(F):
         st[i, 0], st[i, 1] = uv[i, 0], uv[i, 1]
     out = np.empty((F, 4), np.float32)
-    s = sampler
-    _k.sample_2d_serial(s.data, s.offs, s.ws, s.hs, s.levels, s.codes, s.params, s.border, st,
-                        mode, grads, lods, bias, out)
+    _k.sample_2d_serial(data, offs, ws, hs, levels, codes, params, border, st, mode, grads,
+                        lods, bias, out)
     return out
 
 
@@ -204,7 +206,9 @@ def _texture_jit(sampler, uv, bias=0.0):
     if isinstance(bias, types.Array):
         def per_fragment_bias(sampler, uv, bias=0.0):
             _check_quads(uv)
-            return _jit_sample(sampler, uv, 0, np.zeros((0, 4)), np.zeros(0),
+            s = sampler
+            return _jit_sample(s.data, s.offs, s.ws, s.hs, s.levels, s.codes, s.params,
+                               s.border, uv, np.int64(0), np.zeros((0, 4)), np.zeros(0),
                                _jit_per_fragment(bias, uv.shape[0]))
         return per_fragment_bias
 
@@ -249,8 +253,10 @@ def _texture_lod_jit(sampler, uv, lod):
     if _is_sampler(sampler):
         def impl(sampler, uv, lod):
             n = uv.shape[0]
-            return _jit_sample(sampler, uv, 2, np.zeros((0, 4)), _jit_per_fragment(lod, n),
-                               np.zeros(n))
+            s = sampler
+            return _jit_sample(s.data, s.offs, s.ws, s.hs, s.levels, s.codes, s.params,
+                               s.border, uv, np.int64(2), np.zeros((0, 4)),
+                               _jit_per_fragment(lod, n), np.zeros(n))
         return impl
 
 
@@ -265,7 +271,9 @@ def _texture_grad_jit(sampler, uv, dPdx, dPdy):
             for i in range(n):
                 grads[i, 0], grads[i, 1] = dPdx[i, 0], dPdx[i, 1]
                 grads[i, 2], grads[i, 3] = dPdy[i, 0], dPdy[i, 1]
-            return _jit_sample(sampler, uv, 1, grads, np.zeros(0), np.zeros(n))
+            s = sampler
+            return _jit_sample(s.data, s.offs, s.ws, s.hs, s.levels, s.codes, s.params,
+                               s.border, uv, np.int64(1), grads, np.zeros(0), np.zeros(n))
         return impl
 
 
