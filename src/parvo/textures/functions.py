@@ -215,10 +215,7 @@ def _texture_jit(sampler, uv, bias=0.0):
     if sampler.instance_class is LaneSampler:
         def in_lanes(sampler, uv, bias=0.0):
             # As texture() from NumPy for such a texture: the vector-lane filters alone.
-            _check_quads(uv)
-            if uv.shape[1] != 2:
-                raise ValueError("texture functions: coordinates must be an (F, 2) array")
-            out = np.empty((uv.shape[0], 4), np.float32)
+            out = _quads_out(uv)
             s = sampler
             quads = np.ascontiguousarray(uv).reshape((uv.shape[0] // 4, 4, 2))
             _k.sample_quads_serial_in_lanes(s.data, s.offs, s.ws, s.hs, s.levels, s.codes,
@@ -230,10 +227,7 @@ def _texture_jit(sampler, uv, bias=0.0):
 
     def one_bias(sampler, uv, bias=0.0):
         # One bias for every fragment: quad by quad, reading uv as it is.
-        _check_quads(uv)
-        if uv.shape[1] != 2:
-            raise ValueError("texture functions: coordinates must be an (F, 2) array")
-        out = np.empty((uv.shape[0], 4), np.float32)
+        out = _quads_out(uv)
         s = sampler
         _k.sample_quads_serial(s.data, s.offs, s.ws, s.hs, s.levels, s.codes, s.params,
                                s.border, uv, np.float64(bias), out)
@@ -246,6 +240,15 @@ def _check_quads(uv):
     if uv.shape[0] % 4:
         raise ValueError("texture: coordinates must come in 2x2 quads (a multiple of 4 rows, "
                          "as in a fragment shader)")
+
+
+@njit(nogil=True, cache=True)
+def _quads_out(uv):
+    """texture()'s checks of ``uv`` (2x2 quads of (s, t)), and its (F, 4) float32 result."""
+    _check_quads(uv)
+    if uv.shape[1] != 2:
+        raise ValueError("texture functions: coordinates must be an (F, 2) array")
+    return np.empty((uv.shape[0], 4), np.float32)
 
 
 @overload(textureLod)
