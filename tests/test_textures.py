@@ -833,9 +833,7 @@ def test_texture_by_the_vector_lane_filters_is_the_general_kernel(min_filter):
         for bias in (0.0, -1.5, 2.25):
             general, lanes = (np.empty((len(uv), 4), np.float32) for _ in range(2))
             sampling.sample_quads_serial(*arrays, coords, bias, general)
-            sampling.sample_quads_serial_in_lanes(
-                *arrays, coords.reshape(-1, 4, 2), bias, np.empty((4, sampling.QUAD_BLOCK)),
-                np.empty((4, 2)), np.empty(4, np.bool_), np.empty((4, 4)), lanes)
+            sampling.sample_quads_serial_in_lanes(*arrays, coords, bias, lanes)
             assert lanes.tobytes() == general.tobytes()
     # What a compiled shader gets: a LaneSampler for this texture, a Sampler otherwise.
     assert type(tex.shader_sampler()).__name__ == "LaneSampler"

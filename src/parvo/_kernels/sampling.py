@@ -467,20 +467,29 @@ def sample_quads_serial(data, offs, ws_, hs_, levels, codes, params, border, uv,
 
 
 
-
 # sample_quads_serial_in_lanes finds the footprints of this many quads at a time.
 QUAD_BLOCK = 64
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(cache=True, nogil=True)
 def sample_quads_serial_in_lanes(data, offs, ws_, hs_, levels, codes, params, border, uv, bias,
-                                 lod, st, use, acc, out):
-    """:func:`sample_quads_serial` for a sampler that :func:`filters_in_lanes` accepts, with
-    ``uv`` as (F / 4, 4, 2), a quad a row, and compiled without the general filters: as a
-    compiled stage samples a row (:func:`sample_quads_packed_in_lanes`), the footprints of
-    QUAD_BLOCK quads first, all together, then their samples by the vector-lane filters. The
-    same result. ``lod`` (4, QUAD_BLOCK) float64, ``st`` (4, 2), ``use`` (4,) bool, ``acc``
-    (4, 4): scratch (no reference counting: nothing is allocated)."""
+                                 out):
+    """:func:`sample_quads_serial` for a sampler that :func:`filters_in_lanes` accepts,
+    compiled without the general filters: as a compiled stage samples a row
+    (:func:`sample_quads_packed_in_lanes`), the footprints of QUAD_BLOCK quads first, all
+    together, then their samples by the vector-lane filters. The same result."""
+    quads = np.ascontiguousarray(uv).reshape((uv.shape[0] // 4, 4, 2))
+    _quads_in_lanes_serial(data, offs, ws_, hs_, levels, codes, params, border, quads, bias,
+                           np.empty((4, QUAD_BLOCK)), np.empty((4, 2)), np.empty(4, np.bool_),
+                           np.empty((4, 4)), out)
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def _quads_in_lanes_serial(data, offs, ws_, hs_, levels, codes, params, border, uv, bias, lod,
+                           st, use, acc, out):
+    # sample_quads_serial_in_lanes' loop, uv (F / 4, 4, 2) a quad a row, lod (4, QUAD_BLOCK),
+    # st, use, acc scratch. Without reference counts (it allocates nothing): with them, the
+    # inlined filter counted its arrays in and out for every quad (half as slow again).
     base, q = levels[0], levels[1]
     nq = uv.shape[0]
     for k0 in range(0, nq, QUAD_BLOCK):
@@ -494,6 +503,7 @@ def sample_quads_serial_in_lanes(data, offs, ws_, hs_, levels, codes, params, bo
             for m in range(4):
                 for c in range(4):
                     out[f + m, c] = acc[m, c]
+
 
 @njit(cache=True, _nrt=False)
 def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,

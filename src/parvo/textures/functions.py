@@ -79,16 +79,11 @@ def texture(sampler, uv, bias=0.0):
         # from the coordinates as they are, on this thread. The same result.
         out = np.empty((len(a), 4), np.float32)
         arrays = sampler.sampler_arrays()
-        a = np.ascontiguousarray(a)
-        if _k.filters_in_lanes(arrays):
-            # The usual mipmapped texture: by the vector-lane filters alone, a kernel with
-            # less to compile and faster to run.
-            scratch = (np.empty((4, _k.QUAD_BLOCK)), np.empty((4, 2)), np.empty(4, np.bool_),
-                       np.empty((4, 4)))
-            _k.sample_quads_serial_in_lanes(*arrays, a.reshape(-1, 4, 2), float(bias), *scratch,
-                                            out)
-        else:
-            _k.sample_quads_serial(*arrays, a, float(bias), out)
+        # The usual mipmapped texture by the vector-lane filters alone: a kernel with less to
+        # compile and faster to run.
+        kernel = (_k.sample_quads_serial_in_lanes if _k.filters_in_lanes(arrays)
+                  else _k.sample_quads_serial)
+        kernel(*arrays, np.ascontiguousarray(a), float(bias), out)
         return out
     st = np.ascontiguousarray(a, dtype=np.float64)
     return _run(sampler, st, 0, _NO_GRADS, _NONE, _per_fragment(bias, len(st), "texture", "bias"))
@@ -212,25 +207,19 @@ def _texture_jit(sampler, uv, bias=0.0):
                                _jit_per_fragment(bias, uv.shape[0]))
         return per_fragment_bias
 
-    if sampler.instance_class is LaneSampler:
-        def in_lanes(sampler, uv, bias=0.0):
-            # As texture() from NumPy for such a texture: the vector-lane filters alone.
-            out = _quads_out(uv)
-            s = sampler
-            quads = np.ascontiguousarray(uv).reshape((uv.shape[0] // 4, 4, 2))
-            _k.sample_quads_serial_in_lanes(s.data, s.offs, s.ws, s.hs, s.levels, s.codes,
-                                            s.params, s.border, quads, np.float64(bias),
-                                            np.empty((4, _k.QUAD_BLOCK)), np.empty((4, 2)),
-                                            np.empty(4, np.bool_), np.empty((4, 4)), out)
-            return out
-        return in_lanes
+    # A LaneSampler's texture takes the vector-lane filters alone (as from NumPy).
+    kernel = (_k.sample_quads_serial_in_lanes if sampler.instance_class is LaneSampler
+              else _k.sample_quads_serial)
 
     def one_bias(sampler, uv, bias=0.0):
         # One bias for every fragment: quad by quad, reading uv as it is.
-        out = _quads_out(uv)
+        _check_quads(uv)
+        if uv.shape[1] != 2:
+            raise ValueError("texture functions: coordinates must be an (F, 2) array")
+        out = np.empty((uv.shape[0], 4), np.float32)
         s = sampler
-        _k.sample_quads_serial(s.data, s.offs, s.ws, s.hs, s.levels, s.codes, s.params,
-                               s.border, uv, np.float64(bias), out)
+        kernel(s.data, s.offs, s.ws, s.hs, s.levels, s.codes, s.params, s.border, uv,
+               np.float64(bias), out)
         return out
     return one_bias
 
@@ -240,15 +229,6 @@ def _check_quads(uv):
     if uv.shape[0] % 4:
         raise ValueError("texture: coordinates must come in 2x2 quads (a multiple of 4 rows, "
                          "as in a fragment shader)")
-
-
-@njit(nogil=True, cache=True)
-def _quads_out(uv):
-    """texture()'s checks of ``uv`` (2x2 quads of (s, t)), and its (F, 4) float32 result."""
-    _check_quads(uv)
-    if uv.shape[1] != 2:
-        raise ValueError("texture functions: coordinates must be an (F, 2) array")
-    return np.empty((uv.shape[0], 4), np.float32)
 
 
 @overload(textureLod)
