@@ -17,10 +17,10 @@ space, ``flat`` ones the provoking vertex's value (§14.6).
 """
 
 import numpy as np
-from numba import njit
 from numba.core import types
 from numba.extending import overload
 
+from ._kernels import njit
 from ._kernels.interp import interpolate_quads, interpolate_quads_serial
 from .errors import ShapeError
 

@@ -2,8 +2,9 @@
 shader's varyings packed into one array."""
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from . import njit
 from .clip import SERIAL_BELOW
 
 

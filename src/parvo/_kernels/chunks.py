@@ -21,10 +21,11 @@ import os
 import weakref
 
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.extending import (NativeValue, models, overload, register_model, typeof_impl,
                              unbox)
 
+from . import njit
 from .interp import interpolate_quads_serial
 from .ops import _clamp01
 from .raster import quad_primitives

@@ -3,7 +3,9 @@
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from . import njit
 
 INSIDE, NONFINITE, OUTSIDE, CROSSING = 0, 1, 2, 3
 

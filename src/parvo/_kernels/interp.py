@@ -7,8 +7,9 @@ triangle) get the same formulas extrapolated, which is what gives them useful de
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from . import njit
 from .raster import barycentrics
 from .simd import quad_coords, quad_smooth_to, quad_weights
 

@@ -17,7 +17,8 @@ Lights come as the arrays of :class:`parvo.shading.EyeLights`; kind 0 directiona
 import math
 
 import numpy as np
-from numba import njit
+
+from . import njit
 
 _TINY = np.float32(1e-30)
 _ZERO = np.float32(0.0)

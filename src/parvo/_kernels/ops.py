@@ -5,8 +5,9 @@ colour is clamped before blending and the blended result is clamped again (§17.
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from . import njit
 from .raster import depth_passes
 
 

@@ -12,8 +12,9 @@ pixel centre, divided by twice the area, is vertex k's window-space barycentric 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from . import njit
 from .clip import SERIAL_BELOW
 
 SUBPIXEL_BITS = 8

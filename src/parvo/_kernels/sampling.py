@@ -14,8 +14,9 @@ or the texels left of s = 0 come out one off and you get 1-texel bands.
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from . import njit
 from ..textures.state import MAX_TEXTURE_LOD_BIAS
 from .simd import (blend_quad_repeat, blend_quad_repeat2, blend_texel, blend_texels,
                    pack_channels)

@@ -16,8 +16,8 @@ together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
 """
 
 import numpy as np
-from numba import njit
 
+from . import njit
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01, fill_row
 from .raster import TILE, block_ids, quad_mask

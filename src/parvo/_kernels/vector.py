@@ -8,7 +8,8 @@ thread: a shader calls them on 32k-row chunks, where waking threads costs more t
 import math
 
 import numpy as np
-from numba import njit
+
+from . import njit
 
 _TINY = np.float32(1e-30)
 

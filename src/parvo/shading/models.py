@@ -24,10 +24,10 @@ same results.
 """
 
 import numpy as np
-from numba import njit
 from numba.core import types
 from numba.extending import overload
 
+from .._kernels import njit
 from .._kernels.lighting import light_rows, max0, pow32, pow_batch, pow_rows
 from .._kernels.vector import dot_rows, normalize_rows
 

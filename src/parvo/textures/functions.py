@@ -15,10 +15,10 @@ shader compiled by Numba (:mod:`parvo.jit`), with the same results.
 """
 
 import numpy as np
-from numba import njit
 from numba.core import types
 from numba.extending import overload
 
+from .._kernels import njit
 from .._kernels import sampling as _k
 from ..errors import ShapeError
 from .texture import LaneSampler, Sampler, Texture
