@@ -82,8 +82,9 @@ class Framebuffer:
         (reading ``color`` does it too)."""
         if self._clear_color is not None:
             from ._kernels.ops import fill_color
+            from .pipeline import in_lanes
 
-            fill_color(self._color, self._clear_color)
+            in_lanes(fill_color, self._color, self._clear_color)
             self._clear_color = None
 
     def take_color_clear(self):

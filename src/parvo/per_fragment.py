@@ -30,7 +30,9 @@ def write_visible(framebuffer, quads, q0, q1, rgba, state, old=None, clamp=True)
 def clear_uncovered(framebuffer, vis, value):
     """The clear colour ``value`` (4,) float32 at the pixels where ``vis`` (H, W) shows no
     triangle: a clear not yet written, after an opaque draw that wrote every channel."""
-    _k.fill_uncovered(framebuffer.color, vis, value)
+    from .pipeline import in_lanes  # (pipeline imports this module)
+
+    in_lanes(_k.fill_uncovered, framebuffer.color, vis, value)
 
 
 def apply_fragment_ops(framebuffer, quads, q0, q1, rgba, discarded, frag_z, state):

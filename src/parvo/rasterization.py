@@ -196,7 +196,16 @@ def quad_primitives(setup, quads, q0, q1, source):
 
 def visible_quads(vis, setup):
     """Quads of a visibility buffer: one per (2x2 block, triangle seen in it)."""
-    return Quads(*_k.visible_quads(vis, setup.ntx, setup.nty))
+    from .pipeline import in_lanes  # (pipeline imports this module)
+
+    offs = np.zeros(setup.ntx * setup.nty + 1, np.int64)
+    tri, qx, qy, mask = (np.empty(0, t) for t in (np.int64, np.int32, np.int32, np.uint8))
+    in_lanes(_k.visible_quads, vis, setup.ntx, offs, tri, qx, qy, mask)  # the counts
+    np.cumsum(offs, out=offs)
+    n = int(offs[-1])
+    tri, qx, qy, mask = (np.empty(n, t) for t in (np.int64, np.int32, np.int32, np.uint8))
+    in_lanes(_k.visible_quads, vis, setup.ntx, offs, tri, qx, qy, mask)
+    return Quads(tri, qx, qy, mask)
 
 
 def rasterize(setup):

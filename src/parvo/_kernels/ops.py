@@ -169,23 +169,25 @@ def to_unorm8(lane0, step, color, out):
             dst[i] = np.uint8(np.int64(np.floor(np.float64(src[i]) * 255.0 + 0.5)))
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def fill_uncovered(color, vis, value):
+@njit(cache=True, nogil=True)
+def fill_uncovered(lane0, step, color, vis, value):
     """color[y, x] = value (4,) where vis[y, x] < 0: a clear not yet written, at the pixels
-    an opaque draw covered none of."""
+    an opaque draw covered none of; rows lane0, lane0 + step, ... (call it from ``step``
+    threads, lane0 = 0 .. step - 1; it releases the GIL)."""
     H, W = vis.shape
     r, g, b, a = value[0], value[1], value[2], value[3]
-    for y in prange(H):
+    for y in range(lane0, H, step):
         vrow, crow = vis[y], color[y]
         for x in range(np.uint64(W)):  # unsigned: no wraparound checks
             if vrow[x] < 0:
                 crow[x, 0], crow[x, 1], crow[x, 2], crow[x, 3] = r, g, b, a
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def fill_color(color, value):
-    """color[y, x] = value (4,) at every pixel (glClear of the colour buffer)."""
-    for y in prange(color.shape[0]):
+@njit(cache=True, nogil=True)
+def fill_color(lane0, step, color, value):
+    """color[y, x] = value (4,) at every pixel (glClear of the colour buffer); rows lane0,
+    lane0 + step, ... (call it from ``step`` threads, lane0 = 0 .. step - 1)."""
+    for y in range(lane0, color.shape[0], step):
         fill_row(color, y, value)
 
 

@@ -475,25 +475,23 @@ def _quad_arrays(count):
             np.empty(Q, np.uint8))
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def visible_quads(vis, ntx, nty):
-    """2x2 quads of the visibility buffer, one per (quad, triangle) pair.
-
-    Returns tri (Q,) int64, qx, qy (Q,) int32 (the quad's lower-left pixel) and mask (Q,)
-    uint8 (bit k set: pixel k of the quad shows the triangle; k = dx + 2 dy), tile by tile,
-    each tile's blocks row by row, a block's quads in the order of their first pixel.
+@njit(cache=True, nogil=True)
+def visible_quads(lane0, step, vis, ntx, offs, tri, qxs, qys, mask):
+    """2x2 quads of the visibility buffer, one per (quad, triangle) pair, for tiles lane0,
+    lane0 + step, ... (call it from ``step`` threads, lane0 = 0 .. step - 1; it releases the
+    GIL), in two passes. With ``tri`` empty, offs[tile + 1] = the number of quads of each
+    tile. Then, with ``offs`` (ntiles + 1,) int64 the cumulative sums of those counts and the
+    arrays of that many quads: tri (Q,) int64, qx, qy (Q,) int32 (the quad's lower-left
+    pixel) and mask (Q,) uint8 (bit k set: pixel k of the quad shows the triangle;
+    k = dx + 2 dy), tile by tile, each tile's blocks row by row, a block's quads in the order
+    of their first pixel.
     """
-    ntiles = ntx * nty
-    count = np.zeros(ntiles + 1, np.int64)
-    n64, n32, n8 = np.empty(0, np.int64), np.empty(0, np.int32), np.empty(0, np.uint8)
-    for tile in prange(ntiles):
-        # (tile and n as int64, not the parallel loop's unsigned index and the literal 0:
-        # one compiled _tile_quads for both calls)
-        count[tile + 1] = _tile_quads(vis, np.int64(tile), ntx, np.int64(0), n64, n32, n32, n8)
-    offs, tri, qxs, qys, mask = _quad_arrays(count)
-    for tile in prange(ntiles):
-        _tile_quads(vis, np.int64(tile), ntx, offs[tile], tri, qxs, qys, mask)
-    return tri, qxs, qys, mask
+    count = tri.shape[0] == 0
+    for tile in range(lane0, offs.shape[0] - 1, step):
+        if count:
+            offs[tile + 1] = _tile_quads(vis, tile, ntx, np.int64(0), tri, qxs, qys, mask)
+        else:
+            _tile_quads(vis, tile, ntx, offs[tile], tri, qxs, qys, mask)
 
 
 @njit(cache=True, _nrt=False)
