@@ -21,7 +21,7 @@ from numba.core import types
 from numba.extending import overload
 
 from ._kernels import njit
-from ._kernels.interp import interpolate_quads, interpolate_quads_serial
+from ._kernels.interp import interpolate_quads
 from .errors import ShapeError
 
 __all__ = ["interpolate", "dFdx", "dFdy", "dFdxFine", "dFdyFine", "dFdxCoarse", "dFdyCoarse",
@@ -43,9 +43,11 @@ def interpolate(setup, quads, q0, q1, varyings, layout, serial=False, coords=Tru
     coord = np.empty((F if coords else 0, 4), np.float32)
     base, step = layout.planes(F)
     s = setup
-    kernel = interpolate_quads_serial if serial else interpolate_quads
-    kernel(quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary, s.prov, varyings,
-           layout.modes, base, step, flat, coord)
+    from .pipeline import in_lanes  # (pipeline imports this module)
+
+    in_lanes(interpolate_quads, quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary,
+             s.prov, varyings, layout.modes, base, step, flat, coord,
+             threads=1 if serial else None)
     return layout.split(flat, F), (coord if coords else None)
 
 
@@ -58,8 +60,8 @@ def frag_coords(setup, quads, q0, q1):
     coord = np.empty((4 * (q1 - q0), 4), np.float32)
     s = setup
     var, modes, planes = _NO_VARYINGS  # no columns: planes serves as both base and step
-    interpolate_quads_serial(quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary,
-                             s.prov, var, modes, planes, planes, np.empty(0, np.float32), coord)
+    interpolate_quads(0, 1, quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary,
+                      s.prov, var, modes, planes, planes, np.empty(0, np.float32), coord)
     return coord
 
 

@@ -14,3 +14,22 @@ def njit(*args, **options):
     in each function (``no_cfunc_wrapper``)."""
     options.setdefault("no_cfunc_wrapper", True)
     return numba.njit(*args, **options)
+
+
+@njit(cache=True, inline="always")
+def lane_span(lane0, step, n):
+    """(start, stop): the part of 0 .. n - 1 that lane ``lane0`` of ``step`` does, one
+    contiguous run each, in order (for the kernels that :func:`parvo.pipeline.in_lanes`
+    runs on element after element)."""
+    return n * lane0 // step, n * (lane0 + 1) // step
+
+
+def lanes_for(n):
+    """How many threads :func:`parvo.pipeline.in_lanes` uses for n elements: one (the
+    calling thread) below ``SERIAL_BELOW``, else its default (None)."""
+    return 1 if n < SERIAL_BELOW else None
+
+
+# Below this many elements work stays on the calling thread: waking the pool's threads costs
+# more than the work (on some machines milliseconds, when they have gone to sleep).
+SERIAL_BELOW = 1 << 17

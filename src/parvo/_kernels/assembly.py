@@ -2,10 +2,8 @@
 shader's varyings packed into one array."""
 
 import numpy as np
-from numba import prange
 
-from . import njit
-from .clip import SERIAL_BELOW
+from . import lane_span, lanes_for, njit
 
 
 @njit(cache=True, nogil=True)
@@ -23,16 +21,10 @@ def index_range(idx, out):
     return lo, hi
 
 
-@njit(cache=True, nogil=True, parallel=True)
-def _pack_parallel(dst, src, start):
-    for i in prange(src.shape[0]):
-        for j in range(src.shape[1]):
-            dst[i, start + j] = src[i, j]
-
-
 @njit(cache=True, nogil=True)
-def _pack_serial(dst, src, start):
-    for i in range(src.shape[0]):
+def _pack(lane0, step, dst, src, start):
+    i0, i1 = lane_span(lane0, step, src.shape[0])
+    for i in range(i0, i1):
         for j in range(src.shape[1]):
             dst[i, start + j] = src[i, j]
 
@@ -40,4 +32,6 @@ def _pack_serial(dst, src, start):
 def pack_columns(dst, src, start):
     """dst[:, start:start + k] = src, (n, k) float32 of any strides: NumPy's copy into a
     column slice is several times slower."""
-    (_pack_serial if src.shape[0] < SERIAL_BELOW else _pack_parallel)(dst, src, start)
+    from ..pipeline import in_lanes  # (pipeline imports this module)
+
+    in_lanes(_pack, dst, src, start, threads=lanes_for(src.shape[0]))

@@ -3,7 +3,7 @@
 ``pipeline._shade_visible`` shades chunks of visible quads from Python: interpolate, call the
 shader, write. For a compiled shader the same loop runs here, in one compiled call per
 thread: chunk by chunk, the varyings and gl_FragCoord are interpolated into the thread's own
-arrays (:func:`interp.interpolate_quads_serial`), the built-in inputs filled in
+arrays (:func:`interp.interpolate_quads`), the built-in inputs filled in
 (:func:`raster.quad_primitives`, helper from the coverage, discarded all False), the shader
 called, and its covered fragments written (the arithmetic of :func:`ops.write_visible` after
 ``fragment.run_fragment_shader``'s conversion to float32). With no Python between chunks,
@@ -26,7 +26,7 @@ from numba.extending import (NativeValue, models, overload, register_model, type
                              unbox)
 
 from . import njit
-from .interp import interpolate_quads_serial
+from .interp import interpolate_quads
 from .ops import _clamp01
 from .raster import quad_primitives
 
@@ -147,8 +147,8 @@ def _shade_chunks(shader, full, tail, flat_full, flat_tail, base_full, base_tail
         else:
             f, flat, base = tail, flat_tail, base_tail
         n = 4 * (q1 - q0)
-        interpolate_quads_serial(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, base,
-                                 step, flat, f.frag_coord)
+        interpolate_quads(np.int64(0), np.int64(1), qtri, qx, qy, q0, q1, Z, IW, vid, bary,
+                          prov, var, modes, base, step, flat, f.frag_coord)
         quad_primitives(qtri, q0, q1, front, src, source, f.front_facing, f.primitive_id)
         for i in range(q1 - q0):
             bits = qmask[q0 + i]

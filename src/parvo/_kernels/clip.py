@@ -3,16 +3,10 @@
 import math
 
 import numpy as np
-from numba import prange
 
-from . import njit
+from . import lane_span, lanes_for, njit
 
 INSIDE, NONFINITE, OUTSIDE, CROSSING = 0, 1, 2, 3
-
-
-# Below this many elements the serial versions run: waking the worker threads costs more
-# than the work (on some machines milliseconds, when they have gone to sleep).
-SERIAL_BELOW = 1 << 17
 
 
 @njit(cache=True, inline="always")
@@ -54,26 +48,18 @@ def _class(codes, tris, t):
     return CROSSING
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def _classify_parallel(pos, g, w_eps, tris):
-    codes = np.empty(pos.shape[0], np.int32)
-    for v in prange(pos.shape[0]):
-        codes[v] = _outcode(pos, v, g, w_eps)
-    out = np.empty(tris.shape[0], np.int8)
-    for t in prange(tris.shape[0]):
-        out[t] = _class(codes, tris, t)
-    return out
-
-
 @njit(cache=True, nogil=True)
-def _classify_serial(pos, g, w_eps, tris):
-    codes = np.empty(pos.shape[0], np.int32)
-    for v in range(pos.shape[0]):
-        codes[v] = _outcode(pos, v, g, w_eps)
-    out = np.empty(tris.shape[0], np.int8)
-    for t in range(tris.shape[0]):
+def _classify(lane0, step, pos, g, w_eps, tris, codes, out):
+    """With ``out`` empty: the vertices' outcodes into ``codes``; then, with ``out`` (T,)
+    int8, the triangles' classes (lane0 of step lanes, see ``lane_span``)."""
+    if out.shape[0] == 0:
+        v0, v1 = lane_span(lane0, step, pos.shape[0])
+        for v in range(v0, v1):
+            codes[v] = _outcode(pos, v, g, w_eps)
+        return
+    t0, t1 = lane_span(lane0, step, tris.shape[0])
+    for t in range(t0, t1):
         out[t] = _class(codes, tris, t)
-    return out
 
 
 @njit(cache=True, nogil=True)
@@ -92,9 +78,14 @@ def count_classes(cls):
 
 def classify_triangles(pos, g, w_eps, tris):
     """The class of each triangle, from its vertices' outcodes (see ``_outcode``)."""
-    if pos.shape[0] + tris.shape[0] < SERIAL_BELOW:
-        return _classify_serial(pos, g, w_eps, tris)
-    return _classify_parallel(pos, g, w_eps, tris)
+    from ..pipeline import in_lanes  # (pipeline imports this module)
+
+    threads = lanes_for(pos.shape[0] + tris.shape[0])
+    codes = np.empty(pos.shape[0], np.int32)
+    in_lanes(_classify, pos, g, w_eps, tris, codes, np.empty(0, np.int8), threads=threads)
+    out = np.empty(tris.shape[0], np.int8)
+    in_lanes(_classify, pos, g, w_eps, tris, codes, out, threads=threads)
+    return out
 
 
 # A polygon can gain a vertex per edge that crosses a plane: at most 3 * 2**7 vertices after

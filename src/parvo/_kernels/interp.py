@@ -7,7 +7,6 @@ triangle) get the same formulas extrapolated, which is what gives them useful de
 """
 
 import numpy as np
-from numba import prange
 
 from . import njit
 from .raster import barycentrics
@@ -18,10 +17,12 @@ from .simd import quad_coords, quad_smooth_to, quad_weights
 BLOCK = 256
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def interpolate_quads(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, base, step,
-                      out_var, out_coord):
-    """Fill ``out_var`` (F K,) and ``out_coord`` (F, 4) for quads [q0, q1), F = 4 (q1 - q0).
+@njit(cache=True, nogil=True)
+def interpolate_quads(lane0, lanes, qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes,
+                      base, step, out_var, out_coord):
+    """Fill ``out_var`` (F K,) and ``out_coord`` (F, 4) for quads [q0, q1), F = 4 (q1 - q0):
+    the blocks of BLOCK quads lane0, lane0 + lanes, ... (call it from ``lanes`` threads, lane0
+    = 0 .. lanes - 1, or with 0, 1 for all on the calling thread; it releases the GIL).
 
     Fragment 4 i + k is pixel (qx + (k & 1), qy + (k >> 1)) of quad q0 + i. Column c of the
     varyings ``var`` (N, K) is interpolated by ``modes[c]``: 0 smooth, 1 flat (vertex
@@ -31,18 +32,9 @@ def interpolate_quads(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, 
     interpolated together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
     """
     n = q1 - q0
-    for b in prange((n + BLOCK - 1) // BLOCK):
+    for b in range(lane0, (n + BLOCK - 1) // BLOCK, lanes):
         _interpolate_run(b * BLOCK, min(n, (b + 1) * BLOCK), qtri, qx, qy, q0, Z, IW, vid, bary,
                          prov, var, modes, base, step, out_var, out_coord)
-
-
-@njit(cache=True, nogil=True)
-def interpolate_quads_serial(qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov, var, modes, base,
-                             step, out_var, out_coord):
-    """:func:`interpolate_quads` on the calling thread: for a chunk that has a thread of its
-    own. The same result."""
-    _interpolate_run(0, q1 - q0, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base,
-                     step, out_var, out_coord)
 
 
 @njit(cache=True, inline="always")

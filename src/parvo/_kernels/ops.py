@@ -5,7 +5,6 @@ colour is clamped before blending and the blended result is clamped again (§17.
 """
 
 import numpy as np
-from numba import prange
 
 from . import njit
 from .raster import depth_passes

@@ -14,8 +14,7 @@ import math
 import numpy as np
 from numba import prange
 
-from . import njit
-from .clip import SERIAL_BELOW
+from . import lane_span, lanes_for, njit
 
 SUBPIXEL_BITS = 8
 ONE = 1 << SUBPIXEL_BITS
@@ -57,15 +56,10 @@ def _window(pos, v, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y):
     Y[v] = np.int64(np.floor(y * ONE + 0.5))
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def _window_parallel(pos, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y):
-    for v in prange(pos.shape[0]):
-        _window(pos, v, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y)
-
-
 @njit(cache=True, nogil=True)
-def _window_serial(pos, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y):
-    for v in range(pos.shape[0]):
+def _windows(lane0, step, pos, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y):
+    v0, v1 = lane_span(lane0, step, pos.shape[0])
+    for v in range(v0, v1):
         _window(pos, v, vx, vy, vw, vh, zn, zf, xw, yw, zw, iw, X, Y)
 
 
@@ -77,8 +71,9 @@ def window_coords(pos, vx, vy, vw, vh, zn, zf):
     """
     V = pos.shape[0]
     out = tuple(np.empty(V) for _ in range(4)) + (np.empty(V, np.int64), np.empty(V, np.int64))
-    run = _window_serial if V < SERIAL_BELOW else _window_parallel
-    run(pos, vx, vy, vw, vh, zn, zf, *out)
+    from ..pipeline import in_lanes  # (pipeline imports this module)
+
+    in_lanes(_windows, pos, vx, vy, vw, vh, zn, zf, *out, threads=lanes_for(V))
     return out
 
 
