@@ -196,20 +196,29 @@ def quad_primitives(setup, quads, q0, q1, source):
 
 def visible_quads(vis, setup):
     """Quads of a visibility buffer: one per (2x2 block, triangle seen in it)."""
-    from .pipeline import in_lanes  # (pipeline imports this module)
-
-    offs = np.zeros(setup.ntx * setup.nty + 1, np.int64)
-    tri, qx, qy, mask = (np.empty(0, t) for t in (np.int64, np.int32, np.int32, np.uint8))
-    in_lanes(_k.visible_quads, vis, setup.ntx, offs, tri, qx, qy, mask)  # the counts
-    np.cumsum(offs, out=offs)
-    n = int(offs[-1])
-    tri, qx, qy, mask = (np.empty(n, t) for t in (np.int64, np.int32, np.int32, np.uint8))
-    in_lanes(_k.visible_quads, vis, setup.ntx, offs, tri, qx, qy, mask)
-    return Quads(tri, qx, qy, mask)
+    return _quads_of_tiles(_k.visible_quads, setup, vis, setup.ntx)
 
 
 def rasterize(setup):
     """Every covered quad of every triangle, in primitive order within each tile."""
     s = setup
-    tri, qx, qy, mask, _ = _k.raster_quads(s.X, s.Y, s.bias, s.bbox, s.start, s.tris, s.ntx)
-    return Quads(tri, qx, qy, mask)
+    return _quads_of_tiles(_k.raster_quads, s, s.X, s.Y, s.bias, s.bbox, s.start, s.tris, s.ntx)
+
+
+def _quads_of_tiles(kernel, setup, *args):
+    """The quads that ``kernel`` (raster.visible_quads, raster.raster_quads) finds, tile by
+    tile: it counts each tile's quads, then writes them where the counts' sums say."""
+    from .pipeline import in_lanes  # (pipeline imports this module)
+
+    offs = np.zeros(setup.ntx * setup.nty + 1, np.int64)
+    in_lanes(kernel, *args, offs, *_quad_arrays(0))
+    np.cumsum(offs, out=offs)
+    quads = _quad_arrays(int(offs[-1]))
+    in_lanes(kernel, *args, offs, *quads)
+    return Quads(*quads)
+
+
+def _quad_arrays(n):
+    """tri, qx, qy, mask of n quads (see :class:`Quads`)."""
+    return (np.empty(n, np.int64), np.empty(n, np.int32), np.empty(n, np.int32),
+            np.empty(n, np.uint8))

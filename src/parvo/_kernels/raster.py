@@ -12,7 +12,6 @@ pixel centre, divided by twice the area, is vertex k's window-space barycentric 
 import math
 
 import numpy as np
-from numba import prange
 
 from . import lane_span, lanes_for, njit
 
@@ -461,15 +460,6 @@ def _covered_run(c0, c1, c2, d0, d1, d2, n):
     return _edge_run(c2, d2, n, lo, hi)
 
 
-@njit(cache=True)
-def _quad_arrays(count):
-    """Offsets from per-tile quad counts, and the arrays for that many quads."""
-    offs = np.cumsum(count)
-    Q = offs[-1]
-    return (offs, np.empty(Q, np.int64), np.empty(Q, np.int32), np.empty(Q, np.int32),
-            np.empty(Q, np.uint8))
-
-
 @njit(cache=True, nogil=True)
 def visible_quads(lane0, step, vis, ntx, offs, tri, qxs, qys, mask):
     """2x2 quads of the visibility buffer, one per (quad, triangle) pair, for tiles lane0,
@@ -523,51 +513,38 @@ def _tile_quads(vis, tile, ntx, n, tri, qxs, qys, mask):
     return n
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def raster_quads(X, Y, bias, bbox, start, tris, ntx):
-    """All covered 2x2 quads of all triangles, in primitive order within each tile.
-
-    Returns tri, qx, qy, mask as :func:`visible_quads`, and tile_start (ntiles + 1,) int64:
-    the quads of tile i are [tile_start[i], tile_start[i + 1]).
-    """
-    ntiles = start.shape[0] - 1
-    count = np.zeros(ntiles + 1, np.int64)
-    for pass_ in range(2):
-        if pass_ == 1:
-            offs, tri, qxs, qys, mask = _quad_arrays(count)
-        for tile in prange(ntiles):
-            tx0 = (tile % ntx) * TILE
-            ty0 = (tile // ntx) * TILE
-            n = 0
-            if pass_ == 1:
-                n = offs[tile]
-            for j in range(start[tile], start[tile + 1]):
-                t = tris[j]
-                x0, x1, y0, y1 = _tile_span(bbox, t, tx0, ty0)
-                if x0 > x1 or y0 > y1:
-                    continue
-                ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]
-                b0, b1, b2 = bias[t, 0], bias[t, 1], bias[t, 2]
-                for qy in range(y0 & ~1, y1 + 1, 2):
-                    for qx in range(x0 & ~1, x1 + 1, 2):
-                        bits = 0
-                        for k in range(4):
-                            x, y = qx + (k & 1), qy + (k >> 1)
-                            if x < x0 or x > x1 or y < y0 or y > y1:
-                                continue
-                            px = x * ONE + HALF
-                            py = y * ONE + HALF
-                            if (_edge(bx, by, cx, cy, px, py) - b0 >= 0
-                                    and _edge(cx, cy, ax, ay, px, py) - b1 >= 0
-                                    and _edge(ax, ay, bx, by, px, py) - b2 >= 0):
-                                bits |= 1 << k
-                        if bits:
-                            if pass_ == 1:
-                                tri[n] = t
-                                qxs[n] = qx
-                                qys[n] = qy
-                                mask[n] = bits
-                            n += 1
-            if pass_ == 0:
-                count[tile + 1] = n
-    return tri, qxs, qys, mask, offs
+@njit(cache=True, nogil=True)
+def raster_quads(lane0, step, X, Y, bias, bbox, start, tris, ntx, offs, tri, qxs, qys, mask):
+    """All covered 2x2 quads of all triangles, in primitive order within each tile, for tiles
+    lane0, lane0 + step, ... in two passes, as :func:`visible_quads` (the same arrays)."""
+    count = tri.shape[0] == 0
+    for tile in range(lane0, start.shape[0] - 1, step):
+        tx0 = (tile % ntx) * TILE
+        ty0 = (tile // ntx) * TILE
+        n = np.int64(0) if count else offs[tile]
+        for j in range(start[tile], start[tile + 1]):
+            t = tris[j]
+            x0, x1, y0, y1 = _tile_span(bbox, t, tx0, ty0)
+            if x0 > x1 or y0 > y1:
+                continue
+            ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]
+            b0, b1, b2 = bias[t, 0], bias[t, 1], bias[t, 2]
+            for qy in range(y0 & ~1, y1 + 1, 2):
+                for qx in range(x0 & ~1, x1 + 1, 2):
+                    bits = 0
+                    for k in range(4):
+                        x, y = qx + (k & 1), qy + (k >> 1)
+                        if x < x0 or x > x1 or y < y0 or y > y1:
+                            continue
+                        px = x * ONE + HALF
+                        py = y * ONE + HALF
+                        if (_edge(bx, by, cx, cy, px, py) - b0 >= 0
+                                and _edge(cx, cy, ax, ay, px, py) - b1 >= 0
+                                and _edge(ax, ay, bx, by, px, py) - b2 >= 0):
+                            bits |= 1 << k
+                    if bits:
+                        if not count:
+                            tri[n], qxs[n], qys[n], mask[n] = t, qx, qy, bits
+                        n += 1
+        if count:
+            offs[tile + 1] = n

@@ -14,9 +14,8 @@ or the texels left of s = 0 come out one off and you get 1-texel bands.
 import math
 
 import numpy as np
-from numba import prange
 
-from . import njit
+from . import lane_span, njit
 from ..textures.state import MAX_TEXTURE_LOD_BIAS
 from .simd import (blend_quad_repeat, blend_quad_repeat2, blend_texel, blend_texels,
                    pack_channels)
@@ -393,10 +392,11 @@ def _final_lod(lam_base, shader_bias, params):
     return min(max(lam, params[1]), params[2])
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,
-              bias, out):
-    """Sample a 2D texture at every fragment.
+@njit(cache=True, nogil=True)
+def sample_2d(lane0, step, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads,
+              lods, bias, out):
+    """Sample a 2D texture at every fragment: the blocks of quads of lanes lane0, lane0 + step,
+    ... of LANES (call it from ``step`` threads, lane0 = 0 .. step - 1; it releases the GIL).
 
     st : (F, 2) texture coordinates. mode 0: LOD from the 2x2 quads of ``st`` (``texture``),
     one lambda per quad from its lower-left pixel as llvmpipe does; mode 1: from ``grads``
@@ -410,10 +410,10 @@ def sample_2d(data, offs, ws_, hs_, levels, codes, params, border, st, mode, gra
     max_aniso = params[3] if codes[0] >= 2 else 1.0
     nq = (F + 3) // 4
     nblk = (nq + BLOCK - 1) // BLOCK
-    for lane in prange(LANES):
-        qst = np.empty((4, 2))
-        use = np.empty(4, np.bool_)
-        acc = np.empty((4, 4))
+    qst = np.empty((4, 2))
+    use = np.empty(4, np.bool_)
+    acc = np.empty((4, 4))
+    for lane in range(lane0, LANES, step):
         for blk in range(lane, nblk, LANES):
             for g in range(blk * BLOCK, min(nq, (blk + 1) * BLOCK)):
                 _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode,
@@ -569,13 +569,15 @@ def sample_fragment(data, offs, ws_, hs_, base, q, codes, params, border, s, t, 
     return o0, o1, o2, o3
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def query_lod(st, ws_, hs_, levels, codes, params, out):
-    """textureQueryLod: (F, 2) = (level accessed relative to base, lambda' relative to base)."""
+@njit(cache=True, nogil=True)
+def query_lod(lane0, step, st, ws_, hs_, levels, codes, params, out):
+    """textureQueryLod: (F, 2) = (level accessed relative to base, lambda' relative to base),
+    the quads of lane lane0 of ``step`` (``lane_span``)."""
     F = st.shape[0]
     base, q = levels[0], levels[1]
     wb, hb = ws_[base], hs_[base]
-    for g in prange((F + 3) // 4):
+    g0, g1 = lane_span(lane0, step, (F + 3) // 4)
+    for g in range(g0, g1):
         f0 = 4 * g
         lam_b = 0.0
         if f0 + 3 < F:
@@ -597,10 +599,12 @@ def query_lod(st, ws_, hs_, levels, codes, params, out):
             out[f, 1] = lam_prime
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def texel_fetch(data, off, w, h, ij, out):
-    """texelFetch: texel (i, j) of one level, no filtering or wrapping; outside: zeros."""
-    for f in prange(ij.shape[0]):
+@njit(cache=True, nogil=True)
+def texel_fetch(lane0, step, data, off, w, h, ij, out):
+    """texelFetch: texel (i, j) of one level, no filtering or wrapping; outside: zeros. The
+    fragments of lane lane0 of ``step`` (``lane_span``)."""
+    f0, f1 = lane_span(lane0, step, ij.shape[0])
+    for f in range(f0, f1):
         i, j = ij[f, 0], ij[f, 1]
         if 0 <= i < w and 0 <= j < h:
             k = off + j * w + i
@@ -665,9 +669,10 @@ def _ewa_level(data, off, w, h, ws, wt, border, s, t, ds0, dt0, ds1, dt1, weight
         sample_level(data, off, w, h, s, t, True, ws, wt, border, weight, out)
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def sample_ewa(data, offs, ws_, hs_, levels, codes, border, st, max_ecc, out):
-    """EWA filtering of every fragment (st in 2x2 quads; one footprint per quad).
+@njit(cache=True, nogil=True)
+def sample_ewa(lane0, step, data, offs, ws_, hs_, levels, codes, border, st, max_ecc, out):
+    """EWA filtering of every fragment (st in 2x2 quads; one footprint per quad), the blocks of
+    quads of lanes lane0, lane0 + step, ... of LANES (call it from ``step`` threads).
 
     The footprint's axes are the quad's derivatives; the minor axis is lengthened so the
     ellipse is at most ``max_ecc`` times longer than wide (pbrt's eccentricity clamp); the level
@@ -675,8 +680,8 @@ def sample_ewa(data, offs, ws_, hs_, levels, codes, border, st, max_ecc, out):
     """
     nq = (st.shape[0] + 3) // 4
     nblk = (nq + BLOCK - 1) // BLOCK
-    for lane in prange(LANES):
-        acc = np.zeros(4)
+    acc = np.zeros(4)
+    for lane in range(lane0, LANES, step):
         for blk in range(lane, nblk, LANES):
             for g in range(blk * BLOCK, min(nq, (blk + 1) * BLOCK)):
                 _ewa_quad(g, data, offs, ws_, hs_, levels, codes, border, st, max_ecc, acc, out)
@@ -733,11 +738,13 @@ def _ewa_quad(g, data, offs, ws_, hs_, levels, codes, border, st, max_ecc, acc, 
             out[f, c] = acc[c]
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def footprint_stats(st, wb, hb, out):
-    """Per quad: (lambda_base isotropic, rho_max / rho_min) for the debug views."""
+@njit(cache=True, nogil=True)
+def footprint_stats(lane0, step, st, wb, hb, out):
+    """Per quad: (lambda_base isotropic, rho_max / rho_min) for the debug views; the quads of
+    lane lane0 of ``step`` (``lane_span``)."""
     F = st.shape[0]
-    for g in prange((F + 3) // 4):
+    g0, g1 = lane_span(lane0, step, (F + 3) // 4)
+    for g in range(g0, g1):
         f0 = 4 * g
         lam, ratio = 0.0, 1.0
         if f0 + 3 < F:

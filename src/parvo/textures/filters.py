@@ -39,20 +39,24 @@ def textureEWA(sampler, uv, max_anisotropy=16.0):
     st = _quads(sampler, uv, "textureEWA")
     if not np.isfinite(max_anisotropy) or max_anisotropy < 1:
         raise ShapeError(f"textureEWA: max_anisotropy must be >= 1, got {max_anisotropy!r}")
+    from ..pipeline import in_lanes  # (pipeline imports this module)
+
     data, offs, ws, hs = sampler.packed()
     out = np.empty((len(st), 4), np.float32)
     top = len(sampler._levels) - 1
     q = min(sampler.q, top)
-    _k.sample_ewa(data, offs, ws, hs, np.array([sampler.base_level, q], np.int64),
-                  sampler.state.codes(), sampler.border(), st, float(max_anisotropy), out)
+    in_lanes(_k.sample_ewa, data, offs, ws, hs, np.array([sampler.base_level, q], np.int64),
+             sampler.state.codes(), sampler.border(), st, float(max_anisotropy), out)
     return out
 
 
 def _stats(sampler, uv, name):
+    from ..pipeline import in_lanes  # (pipeline imports this module)
+
     st = _quads(sampler, uv, name)
     w, h = sampler.size(0)
     out = np.empty((len(st), 2))
-    _k.footprint_stats(st, float(w), float(h), out)
+    in_lanes(_k.footprint_stats, st, float(w), float(h), out)
     return out
 
 

@@ -53,8 +53,10 @@ def _per_fragment(value, n, name, what):
 
 
 def _run(sampler, st, mode, grads, lods, bias):
+    from ..pipeline import in_lanes  # (pipeline imports this module)
+
     out = np.empty((len(st), 4), np.float32)
-    _k.sample_2d(*sampler.sampler_arrays(), st, mode, grads, lods, bias, out)
+    in_lanes(_k.sample_2d, *sampler.sampler_arrays(), st, mode, grads, lods, bias, out)
     return out
 
 
@@ -132,9 +134,11 @@ def texelFetch(sampler, ij, lod=0):
     if not 0 <= level < len(ws) or sampler._levels[level] is None:
         raise ShapeError(f"texelFetch: lod {lod} (level {level}) does not exist; the texture "
                          f"has levels 0 to {len(ws) - 1}")
+    from ..pipeline import in_lanes  # (pipeline imports this module)
+
     out = np.empty((len(a), 4), np.float32)
-    _k.texel_fetch(data, offs[level], ws[level], hs[level],
-                   np.ascontiguousarray(a, dtype=np.int64), out)
+    in_lanes(_k.texel_fetch, data, offs[level], ws[level], hs[level],
+             np.ascontiguousarray(a, dtype=np.int64), out)
     return out
 
 
@@ -156,10 +160,12 @@ def textureQueryLod(sampler, uv):
     if len(st) % 4:
         raise ShapeError(f"textureQueryLod: coordinates must come in 2x2 quads, got {len(st)}")
     _, _, ws, hs = sampler.packed()
+    from ..pipeline import in_lanes  # (pipeline imports this module)
+
     out = np.empty((len(st), 2), np.float32)
     s = sampler.state
-    _k.query_lod(st, ws, hs, np.array([sampler.base_level, sampler.q], np.int64), s.codes(),
-                 s.params(), out)
+    in_lanes(_k.query_lod, st, ws, hs, np.array([sampler.base_level, sampler.q], np.int64),
+             s.codes(), s.params(), out)
     return out
 
 
