@@ -147,6 +147,27 @@ def test_no_kernel_is_compiled_for_literal_argument_types():
     assert checked > 20
 
 
+def test_no_kernel_is_a_parallel_loop():
+    # Numba compiles a parallel loop's body several times more slowly than a plain loop's
+    # (a kernel and its serial twin took 1-2.6 s more); parvo's kernels deal their work to
+    # lanes on its own thread pool instead (pipeline.in_lanes).
+    import importlib
+    import pkgutil
+
+    from numba.core.dispatcher import Dispatcher
+
+    import parvo._kernels
+
+    kernels = 0
+    for info in pkgutil.iter_modules(parvo._kernels.__path__):
+        module = importlib.import_module(f"parvo._kernels.{info.name}")
+        for attr, kernel in vars(module).items():
+            if isinstance(kernel, Dispatcher) and kernel.__module__ == module.__name__:
+                kernels += 1
+                assert not kernel.targetoptions.get("parallel"), f"{info.name}.{attr}"
+    assert kernels > 50
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_compiled_phong_matches_the_numpy_shaders(name):
     _check_same(programs.phong, CASES[name])
