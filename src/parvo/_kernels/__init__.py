@@ -6,6 +6,10 @@ as plain Python (slowly), which makes them easy to step through.
 
 import numba
 
+# Below this many elements work stays on the calling thread: waking the pool's threads costs
+# more than the work (on some machines milliseconds, when they have gone to sleep).
+SERIAL_BELOW = 1 << 17
+
 
 def njit(*args, **options):
     """``numba.njit`` for parvo's kernels, without the C-callable wrapper Numba compiles with
@@ -29,7 +33,3 @@ def lanes_for(n):
     calling thread) below ``SERIAL_BELOW``, else its default (None)."""
     return 1 if n < SERIAL_BELOW else None
 
-
-# Below this many elements work stays on the calling thread: waking the pool's threads costs
-# more than the work (on some machines milliseconds, when they have gone to sleep).
-SERIAL_BELOW = 1 << 17

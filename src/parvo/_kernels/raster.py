@@ -19,7 +19,7 @@ SUBPIXEL_BITS = 8
 ONE = 1 << SUBPIXEL_BITS
 HALF = ONE >> 1
 TILE = 64  # tile edge in pixels; even, so 2x2 quads never straddle tiles
-LANES = 64  # parallel loops deal their tiles to this many lanes in turn
+LANES = 64  # the tile kernels deal their tiles to this many lanes in turn
 
 
 @njit(cache=True, inline="always")

@@ -396,7 +396,8 @@ def _final_lod(lam_base, shader_bias, params):
 def sample_2d(lane0, step, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads,
               lods, bias, out):
     """Sample a 2D texture at every fragment: the blocks of quads of lanes lane0, lane0 + step,
-    ... of LANES (call it from ``step`` threads, lane0 = 0 .. step - 1; it releases the GIL).
+    ... of LANES (call it from ``step`` threads, lane0 = 0 .. step - 1, or with 0, 1 for all
+    on the calling thread, as a compiled shader's chunk does; it releases the GIL).
 
     st : (F, 2) texture coordinates. mode 0: LOD from the 2x2 quads of ``st`` (``texture``),
     one lambda per quad from its lower-left pixel as llvmpipe does; mode 1: from ``grads``
@@ -418,20 +419,6 @@ def sample_2d(lane0, step, data, offs, ws_, hs_, levels, codes, params, border, 
             for g in range(blk * BLOCK, min(nq, (blk + 1) * BLOCK)):
                 _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode,
                              grads, lods, bias, max_aniso, qst, use, acc, out)
-
-
-@njit(cache=True, nogil=True)
-def sample_2d_serial(data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads,
-                     lods, bias, out):
-    """:func:`sample_2d` on the calling thread, quad after quad: for code that already has a
-    thread of its own (a compiled fragment shader's chunk). The same result."""
-    max_aniso = params[3] if codes[0] >= 2 else 1.0
-    qst = np.empty((4, 2))
-    use = np.empty(4, np.bool_)
-    acc = np.empty((4, 4))
-    for g in range((st.shape[0] + 3) // 4):
-        _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads,
-                     lods, bias, max_aniso, qst, use, acc, out)
 
 
 @njit(cache=True, nogil=True)

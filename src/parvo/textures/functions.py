@@ -188,8 +188,8 @@ def _jit_sample(data, offs, ws, hs, levels, codes, params, border, uv, mode, gra
     for i in range(F):
         st[i, 0], st[i, 1] = uv[i, 0], uv[i, 1]
     out = np.empty((F, 4), np.float32)
-    _k.sample_2d_serial(data, offs, ws, hs, levels, codes, params, border, st, mode, grads,
-                        lods, bias, out)
+    _k.sample_2d(np.int64(0), np.int64(1), data, offs, ws, hs, levels, codes, params, border,
+                 st, mode, grads, lods, bias, out)
     return out
 
 
