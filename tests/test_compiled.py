@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 
 import parvo
+from parvo import pipeline as _pipeline
 from parvo import transforms as T
+from parvo._kernels import ahead as _ahead
+from parvo._kernels.shade import shade_visible
 from parvo.scene import plane, torus, uv_sphere
 from parvo.shading import (AmbientLight, DirectionalLight, Material, PointLight, SpotLight,
                            programs, uniforms)
@@ -403,3 +406,39 @@ def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():
             sampling.filter_level_quad(data2, o, lw, lh, st, use, True, 0, 0, border, lweight,
                                        general2)
         assert got2.tobytes() == general2.tobytes()
+
+
+@pytest.mark.parametrize("program, case", [
+    (programs.phong, "textured, trilinear"),
+    (programs.phong, "textured, trilinear, power-of-two sizes"),
+    (programs.phong, "colour mask"),
+    (programs.phong, "no lights"),
+    (programs.toon, "textured, anisotropic, clamped"),
+    (programs.gooch, "constant, phong model, all light kinds"),
+    (programs.gouraud, "textured, trilinear"),
+    (programs.flat, "no culling, two-sided"),
+    (programs.unlit, "textured, nearest, mirrored, odd size"),
+    (programs.faceted, "orthographic (infinite viewer)"),
+])
+def test_a_stage_is_compiled_ahead_for_the_signature_it_is_called_with(monkeypatch, program,
+                                                                        case):
+    # The stage declares the types of arrays that do not exist yet when the draw starts; if
+    # they drifted from the real ones, the helper would compile a function nobody calls.
+    asked = []
+    monkeypatch.setattr(_ahead, "compile_ahead", lambda kernel, sig: asked.append((kernel, sig)))
+    monkeypatch.setattr(_pipeline, "_first_draw", lambda: True)
+    c = CASES[case]
+    _draw(program, c["material"], LIGHTS[c.get("lights", "point")], cull=c.get("cull", "back"),
+          options=c.get("options"), ortho=c.get("ortho", False),
+          color_mask=c.get("color_mask", (True, True, True, True)))
+    assert len(asked) == 3  # one a draw
+    for kernel, sig in asked:
+        assert kernel is shade_visible
+        assert tuple(sig) in [tuple(s) for s in shade_visible.signatures]
+
+
+def test_only_the_first_draw_of_a_process_compiles_ahead(monkeypatch):
+    asked = []
+    monkeypatch.setattr(_ahead, "compile_ahead", lambda kernel, sig: asked.append(sig))
+    _draw(programs.phong, CASES["no lights"]["material"], LIGHTS["none"])
+    assert asked == []  # this process has drawn before: its rasterizer is compiled

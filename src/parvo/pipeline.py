@@ -112,6 +112,16 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     if clash:
         raise ShaderError(f"varying names {sorted(clash)} are reserved for built-in inputs")
 
+    # A compiled fragment stage, when the program has one for these uniforms (opaque draws):
+    # the same result as the shaders, in one pass over the visibility buffer. On a process's
+    # first draw, if it is not in the compile cache, it is compiled in a second process while
+    # this one compiles the stages before it.
+    stage = None
+    if state.blend is None and program.compiled is not None:
+        stage = program.compiled(u, vout.layout)
+        if stage is not None and hasattr(stage, "compile_ahead") and _first_draw():
+            stage.compile_ahead()
+
     # Primitive assembly and clipping.
     clipped = clip_triangles(vout.position, vout.varyings, vout.layout.modes, triangles,
                              state.viewport)
@@ -127,9 +137,6 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     ctx = (program, u, vout.layout, clipped, setup)
 
     if state.blend is None:
-        # A compiled fragment stage, when the program has one for these uniforms: the same
-        # result as the shaders below, in one pass over the visibility buffer.
-        stage = program.compiled(u, vout.layout) if program.compiled is not None else None
         if stage is not None:
             vis = resolve_visibility(setup, framebuffer, state)
             stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state)
@@ -179,6 +186,14 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     stats.path = "ordered"
     _count(stats, quads, kill)
     return stats
+
+
+def _first_draw():
+    """Whether no draw of this process has reached rasterization yet (its kernels are still
+    to be compiled, or loaded from the cache)."""
+    from ._kernels.raster import setup_triangles
+
+    return not getattr(setup_triangles, "signatures", True)
 
 
 def _shade_visible(ctx, quads, framebuffer, state, save=True):

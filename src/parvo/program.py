@@ -60,7 +60,8 @@ class Program:
         Varying name -> ``"smooth"`` (default), ``"flat"`` or ``"noperspective"``.
     compiled : callable ``(uniforms, varying_layout) -> stage or None``, optional
         A compiled fragment stage for opaque draws, giving the same bits as ``fragment``
-        (see :mod:`parvo.shading.compiled`); the built-in programs have one.
+        (see :mod:`parvo.shading.compiled`); the built-in programs have one. A stage with a
+        ``compile_ahead()`` method has it called when a process's first draw starts.
     """
 
     def __init__(self, vertex, fragment, qualifiers=None, compiled=None):

@@ -10,11 +10,19 @@ Covered: every built-in program (``phong``, ``faceted``, ``toon`` and ``gooch`` 
 specular model, any lights, one- or two-sided lighting, local or infinite viewer; ``gouraud``,
 ``flat`` and ``unlit``), each with a base colour that is a constant or a texture (specular and
 emission constant).
+
+A stage's signature is known from the uniforms and the varying layout, before the arrays it
+shades exist: on a process's first draw, a stage not in Numba's cache is compiled by a helper
+process (:meth:`_Stage.compile_ahead`, :mod:`parvo._kernels.ahead`) while the draw compiles
+the stages before it.
 """
 
+import numba
 import numpy as np
+from numba import types
 
 from ..pipeline import in_lanes
+from .._kernels import ahead
 from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT, kernel_tag,
                               sampler_tag, shade_visible)
 from ..textures import Texture
@@ -93,10 +101,44 @@ def _stage(program, u, layout):
             np.array([_get(u, name) for name in ("gooch_blue", "gooch_yellow", "gooch_alpha",
                                                  "gooch_beta")], np.float32))
 
-    kernel = kernel_tag(program)
-    sampler = sampler_tag(tex if textured else None)
+    return _Stage(program, args, sampler_tag(tex if textured else None))
 
-    def stage(framebuffer, vis, setup, clipped, state):
+
+# The types of what a draw gives the stage besides the uniforms' arrays, for compiling it
+# before they exist: the visibility buffer; TriangleSetup's start, ntx, IW, vid, prov, bary
+# and front; the clipped varyings; then the colour buffer, the colour mask, the clear colour
+# and the counts (a test checks them against a draw's).
+_DRAW_TYPES = (types.Array(types.int32, 2, "C"), types.Array(types.int64, 1, "C"), types.int64,
+               types.Array(types.float64, 2, "C"), types.Array(types.int64, 2, "C"),
+               types.Array(types.int64, 1, "C"), types.Array(types.float64, 2, "C"),
+               types.Array(types.bool_, 1, "C"), types.Array(types.float32, 2, "C"))
+_OUT_TYPES = (types.Array(types.float32, 3, "C"), types.Array(types.bool_, 1, "C"),
+              types.Array(types.float32, 1, "C"), types.Array(types.int64, 2, "C"))
+
+
+class _Stage:
+    """The compiled stage of one draw: call it with (framebuffer, vis, setup, clipped,
+    state); :meth:`compile_ahead` may be called first."""
+
+    def __init__(self, program, args, sampler):
+        self.program, self.args = program, args
+        self.kernel, self.sampler = kernel_tag(program), sampler
+        self._helper = None
+
+    def signature(self):
+        """The Numba signature of the stage's :func:`shade_visible` call."""
+        head = (self.program, self.kernel, self.sampler)
+        return ((types.int64, types.int64) + tuple(numba.typeof(a) for a in head) + _DRAW_TYPES
+                + tuple(numba.typeof(a) for a in self.args) + _OUT_TYPES)
+
+    def compile_ahead(self):
+        """Compile the stage in a helper process while the draw's other stages run, if it
+        needs compiling (:func:`parvo._kernels.ahead.compile_ahead`)."""
+        self._helper = ahead.compile_ahead(shade_visible, self.signature())
+
+    def __call__(self, framebuffer, vis, setup, clipped, state):
+        ahead.wait(self._helper)
+        self._helper = None
         counts = np.zeros((LANES, 2), np.int64)
         # A clear not yet written is written by the stage, over each row just before the
         # row's fragments, when every channel is written (else before the draw).
@@ -108,13 +150,11 @@ def _stage(program, u, layout):
             clear = _NO_CLEAR
 
         # Each lane writes only its own rows of pixels: the same image on any thread count.
-        in_lanes(shade_visible, program, kernel, sampler, vis, setup.start, setup.ntx, setup.IW,
-                 setup.vid, setup.prov, setup.bary, setup.front, clipped.varyings, *args, color,
-                 state.color_mask, clear, counts)
+        in_lanes(shade_visible, self.program, self.kernel, self.sampler, vis, setup.start,
+                 setup.ntx, setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
+                 clipped.varyings, *self.args, color, state.color_mask, clear, counts)
         quads, fragments = counts.sum(axis=0)
         return int(quads), int(fragments)
-
-    return stage
 
 
 def _hook(program, name):
