@@ -5,7 +5,9 @@ import subprocess
 import sys
 import textwrap
 
+import numba
 import numpy as np
+import pytest
 
 import parvo
 from parvo._kernels import ahead
@@ -18,23 +20,24 @@ def test_no_helper_is_started_when_it_cannot_help(monkeypatch):
     fill_color(0, 1, color, value)
     sig = fill_color.signatures[0]
     assert ahead.cached(fill_color, sig)
-    assert ahead.compile_ahead(fill_color, sig) is None  # compiled already
-
-    import numba
+    assert ahead.compile_ahead([(fill_color, sig)]) is None  # compiled already
 
     other = (sig[0], sig[1], numba.typeof(np.zeros((2, 3, 4))), numba.typeof(value))
     threads = parvo.get_num_threads()
     try:
         parvo.set_num_threads(1)
-        assert ahead.compile_ahead(fill_color, other) is None  # one thread: no second core
+        assert ahead.compile_ahead([(fill_color, other)]) is None  # one thread: no second core
     finally:
         parvo.set_num_threads(threads)
-    monkeypatch.setenv("PARVO_COMPILE_AHEAD", "0")
-    assert ahead.compile_ahead(fill_color, other) is None
     # A kernel without a disk cache cannot be compiled elsewhere for this process.
     uncached = numba.njit(lambda x: x + 1)
     assert ahead.cached(uncached, (numba.int64,))
+    assert ahead.compile_ahead([(uncached, (numba.int64,))]) is None
+    assert ahead.compile_ahead([]) is None
+    monkeypatch.setenv("PARVO_COMPILE_AHEAD", "0")
+    assert ahead.compile_ahead([(fill_color, other)]) is None
     ahead.wait(None)  # nothing to wait for
+    ahead.settle()
 
 
 def test_a_helper_compiles_a_kernel_into_the_cache_this_process_loads(tmp_path):
@@ -49,7 +52,7 @@ def test_a_helper_compiles_a_kernel_into_the_cache_this_process_loads(tmp_path):
         color, value = np.zeros((3, 5, 4), np.float32), np.arange(4, dtype=np.float32)
         sig = (numba.int64, numba.int64, numba.typeof(color), numba.typeof(value))
         assert not ahead.cached(fill_color, sig)
-        helper = ahead.compile_ahead(fill_color, sig)
+        helper = ahead.compile_ahead([(fill_color, sig)])
         assert helper is not None
         ahead.wait(helper)
         assert helper.returncode == 0
@@ -63,10 +66,13 @@ def test_a_helper_compiles_a_kernel_into_the_cache_this_process_loads(tmp_path):
             a[lane0::step] += 1.0
 
         sig = (numba.int64, numba.int64, numba.typeof(np.zeros(4)))
-        helper = ahead.compile_ahead(local, sig)
+        other = (numba.int64, numba.int64, numba.typeof(np.zeros((2, 2, 4))),
+                 numba.typeof(np.zeros(4)))
+        helper = ahead.compile_ahead([(local, sig), (fill_color, other)])
         assert helper is not None
-        ahead.wait(helper)
+        ahead.settle()
         assert helper.returncode != 0
+        assert ahead.cached(fill_color, other)  # the task after the failed one
         a = np.zeros(4)
         local(0, 1, a)
         assert (a == 1.0).all() and local.stats.cache_misses[sig] == 1
@@ -79,3 +85,44 @@ def test_a_helper_compiles_a_kernel_into_the_cache_this_process_loads(tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
     assert run.stdout.split() == ["checked"]
+
+
+def vertex(v, u):
+    return {"gl_Position": v.p, "uv": v.uv}
+
+
+def numpy_fragment(f, u):
+    out = np.empty((len(f.helper), 4), np.float32)
+    out[:, :2] = f.uv
+    out[:, 2] = f.frag_coord[:, 0] / 16 + f.primitive_id + f.front_facing
+    out[:, 3] = 1.0
+    return out
+
+
+@numba.njit(nogil=True)
+def compiled_fragment(f, u):
+    out = np.empty((len(f.helper), 4), np.float32)
+    for i in range(len(out)):
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = f.uv[i, 0], f.uv[i, 1], 0.5, 1.0
+    return out
+
+
+@pytest.mark.parametrize("fragment", [numpy_fragment, compiled_fragment])
+def test_a_shaders_draw_compiles_ahead_what_it_calls_after_visibility(monkeypatch, fragment):
+    # The signatures are declared before the draw's arrays exist: each must be one the draw
+    # and the read-back then call.
+    from parvo import pipeline
+
+    asked = []
+    monkeypatch.setattr(ahead, "compile_ahead", asked.append)
+    monkeypatch.setattr(pipeline, "_first_draw", lambda: True)
+    p = np.array([[-0.9, -0.9, 0.2, 1.0], [2.7, -2.7, 0.0, 3.0], [0.0, 2.4, 1.0, 3.0]],
+                 np.float32)
+    uv = np.array([[0, 0], [3, 0], [1, 4]], np.float32)
+    fb = parvo.Framebuffer(40, 30).clear(color=(0.1, 0.2, 0.3, 1.0))
+    parvo.draw(fb, parvo.Program(vertex, fragment), {"p": p, "uv": uv}, depth_test="less")
+    fb.to_array()
+    [tasks] = asked
+    assert len(tasks) == (3 if fragment is compiled_fragment else 7)
+    for kernel, sig in tasks:
+        assert tuple(sig) in [tuple(s) for s in kernel.signatures], kernel.__name__

@@ -425,20 +425,20 @@ def test_a_stage_is_compiled_ahead_for_the_signature_it_is_called_with(monkeypat
     # The stage declares the types of arrays that do not exist yet when the draw starts; if
     # they drifted from the real ones, the helper would compile a function nobody calls.
     asked = []
-    monkeypatch.setattr(_ahead, "compile_ahead", lambda kernel, sig: asked.append((kernel, sig)))
+    monkeypatch.setattr(_ahead, "compile_ahead", asked.append)
     monkeypatch.setattr(_pipeline, "_first_draw", lambda: True)
     c = CASES[case]
     _draw(program, c["material"], LIGHTS[c.get("lights", "point")], cull=c.get("cull", "back"),
           options=c.get("options"), ortho=c.get("ortho", False),
           color_mask=c.get("color_mask", (True, True, True, True)))
-    assert len(asked) == 3  # one a draw
-    for kernel, sig in asked:
+    assert [len(tasks) for tasks in asked] == [1, 1, 1]  # one a draw: the stage
+    for [(kernel, sig)] in asked:
         assert kernel is shade_visible
         assert tuple(sig) in [tuple(s) for s in shade_visible.signatures]
 
 
 def test_only_the_first_draw_of_a_process_compiles_ahead(monkeypatch):
     asked = []
-    monkeypatch.setattr(_ahead, "compile_ahead", lambda kernel, sig: asked.append(sig))
+    monkeypatch.setattr(_ahead, "compile_ahead", asked.append)
     _draw(programs.phong, CASES["no lights"]["material"], LIGHTS["none"])
     assert asked == []  # this process has drawn before: its rasterizer is compiled

@@ -114,13 +114,15 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
 
     # A compiled fragment stage, when the program has one for these uniforms (opaque draws):
     # the same result as the shaders, in one pass over the visibility buffer. On a process's
-    # first draw, if it is not in the compile cache, it is compiled in a second process while
-    # this one compiles the stages before it.
+    # first draw, what the draw calls after visibility is compiled in a second process, if it
+    # is not in the compile cache, while this one compiles the stages before it.
     stage = None
     if state.blend is None and program.compiled is not None:
         stage = program.compiled(u, vout.layout)
-        if stage is not None and hasattr(stage, "compile_ahead") and _first_draw():
-            stage.compile_ahead()
+    if state.blend is None and _first_draw():
+        from ._kernels import ahead
+
+        ahead.compile_ahead(_kernels_after_visibility(program, stage))
 
     # Primitive assembly and clipping.
     clipped = clip_triangles(vout.position, vout.varyings, vout.layout.modes, triangles,
@@ -137,13 +139,14 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     ctx = (program, u, vout.layout, clipped, setup)
 
     if state.blend is None:
+        # (A shader's draw puts the depth back if its shader discards.)
+        saved_depth = framebuffer.depth_state() if stage is None else None
+        vis = resolve_visibility(setup, framebuffer, state)
+        _settle()
         if stage is not None:
-            vis = resolve_visibility(setup, framebuffer, state)
             stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state)
             stats.path = "visibility"
             return stats
-        saved_depth = framebuffer.depth_state()
-        vis = resolve_visibility(setup, framebuffer, state)
         quads = visible_quads(vis, setup)
         # A clear not yet written, when the draw writes every channel, is written after it,
         # where it covers nothing (and kept unwritten again if it fails): no colours to save.
@@ -170,6 +173,7 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
             framebuffer.return_color_clear(clear)
         framebuffer.restore_depth(saved_depth)
 
+    _settle()
     quads = rasterize(setup)
     F = 4 * len(quads)
     rgba = np.empty((F, 4), np.float32)
@@ -186,6 +190,53 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     stats.path = "ordered"
     _count(stats, quads, kill)
     return stats
+
+
+def _settle():
+    """Wait for the helper of a first draw (if any) before calling what it compiles."""
+    import sys
+
+    ahead = sys.modules.get("parvo._kernels.ahead")
+    if ahead is not None:
+        ahead.settle()
+
+
+def _kernels_after_visibility(program, stage):
+    """[(kernel, signature)] of what an opaque draw calls after resolving visibility whose
+    argument types are known when it starts: a compiled stage's (``stage.kernels()``), else
+    the shader path's (the visible quads, the clear where nothing was drawn; for a NumPy
+    shader the covered fragments, the interpolation of the varyings and gl_FragCoord, the
+    facing and primitive ids, the colour writes), and the read-back's. A test checks them
+    against a draw's."""
+    from numba import types
+
+    from ._kernels import interp, ops, raster
+
+    if stage is not None:
+        return list(getattr(stage, "kernels", list)())
+
+    def a(dtype, ndim):
+        return types.Array(dtype, ndim, "C")
+
+    i64, i32, u8, f32, f64, b = (types.int64, types.int32, types.uint8, types.float32,
+                                 types.float64, types.boolean)
+    lanes, color = (i64, i64), a(f32, 3)
+    quads = (a(i64, 1), a(i32, 1), a(i32, 1))  # tri, qx, qy
+    tasks = [(raster.visible_quads, lanes + (a(i32, 2), i64, a(i64, 1)) + quads + (a(u8, 1),))]
+    if not program.jit:
+        tasks += [
+            (raster.covered_fragments, (a(u8, 1), a(b, 1))),
+            (interp.interpolate_quads, lanes + quads + (i64, i64, a(f64, 2), a(f64, 2),
+                                                        a(i64, 2), a(f64, 2), a(i64, 1),
+                                                        a(f32, 2), a(types.int8, 1),
+                                                        a(i64, 1), a(i64, 1), a(f32, 1),
+                                                        a(f32, 2))),
+            (raster.quad_primitives, (a(i64, 1), i64, i64, a(b, 1), a(i64, 1), a(i64, 1),
+                                      a(b, 1), a(i64, 1))),
+            (ops.write_visible, (color, a(i32, 1), a(i32, 1), a(u8, 1), i64, i64, a(f32, 2),
+                                 a(f32, 2), a(b, 1), b))]
+    return tasks + [(ops.fill_uncovered, lanes + (color, a(i32, 2), a(f32, 1))),
+                    (ops.to_unorm8, lanes + (color, a(u8, 3)))]
 
 
 def _first_draw():

@@ -60,8 +60,9 @@ class Program:
         Varying name -> ``"smooth"`` (default), ``"flat"`` or ``"noperspective"``.
     compiled : callable ``(uniforms, varying_layout) -> stage or None``, optional
         A compiled fragment stage for opaque draws, giving the same bits as ``fragment``
-        (see :mod:`parvo.shading.compiled`); the built-in programs have one. A stage with a
-        ``compile_ahead()`` method has it called when a process's first draw starts.
+        (see :mod:`parvo.shading.compiled`); the built-in programs have one. A stage may have a
+        ``kernels()`` method: the [(Numba dispatcher, signature)] it calls, which a process's
+        first draw then compiles in a helper process while it runs the stages before.
     """
 
     def __init__(self, vertex, fragment, qualifiers=None, compiled=None):

@@ -4,8 +4,9 @@ With a cold compile cache a first frame is mostly Numba compiling, and a process
 function at a time (Numba's compiler holds a lock). A kernel whose signature is known before
 its arguments exist can be compiled meanwhile by a helper process, into the cache the two
 share; when this process calls it, Numba loads it from the cache instead of compiling it.
-The built-in programs' fragment stage is compiled so, beside the rasterizer's kernels, on the
-first draw of a process (:mod:`parvo.shading.compiled`).
+On a process's first opaque draw, the kernels it calls after visibility (a built-in program's
+fragment stage, or a shader's quads, interpolation and writes, and the read-back) are
+compiled so while the draw compiles clipping, setup and visibility (``pipeline._draw``).
 
 A helper is started only when it can help: the JIT is on, parvo may use more than one thread,
 the kernel is neither compiled in this process nor in the disk cache, and
@@ -22,6 +23,7 @@ import numba
 
 # A helper still compiling after this long is stopped and the caller compiles for itself.
 TIMEOUT = 1800.0
+_RUNNING = []  # helpers started and not yet waited for
 
 
 def cached(dispatcher, sig):
@@ -39,27 +41,32 @@ def cached(dispatcher, sig):
         return True
 
 
-def compile_ahead(dispatcher, sig):
-    """Start compiling ``dispatcher`` for ``sig`` in a helper process, if that can help
-    (see the module's docstring). Returns the helper to :func:`wait` for, or None."""
+def compile_ahead(tasks):
+    """Start compiling ``tasks``, a list of (dispatcher, signature), in one helper process, in
+    order, if that can help (see the module's docstring): those neither compiled in this
+    process nor in the disk cache. Returns the helper (also kept for :func:`settle`), or
+    None."""
     if numba.config.DISABLE_JIT or os.environ.get("PARVO_COMPILE_AHEAD", "1") == "0":
         return None
-    if numba.get_num_threads() < 2 or cached(dispatcher, sig):
+    if numba.get_num_threads() < 2:
+        return None
+    todo = [(d.py_func.__module__, d.py_func.__name__, tuple(sig)) for d, sig in tasks
+            if not cached(d, sig)]
+    if not todo:
         return None
     import parvo
 
     root = os.path.dirname(os.path.dirname(os.path.abspath(parvo.__file__)))
-    task = pickle.dumps((dispatcher.py_func.__module__, dispatcher.py_func.__name__,
-                         tuple(sig)))
     code = (f"import sys; sys.path.insert(0, {root!r}); "
             f"from parvo._kernels.ahead import _helper; _helper()")
     try:
         helper = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE,
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        helper.stdin.write(task)
+        helper.stdin.write(pickle.dumps(todo))
         helper.stdin.close()
     except OSError:
         return None
+    _RUNNING.append(helper)
     return helper
 
 
@@ -74,9 +81,22 @@ def wait(helper):
         helper.wait()
 
 
+def settle():
+    """Wait for every helper this process started: call it before calling a kernel that a
+    helper may be compiling, so that two processes never compile one function at once."""
+    while _RUNNING:
+        wait(_RUNNING.pop())
+
+
 def _helper():
-    """The helper process: compile the kernel named on stdin, which saves it to the cache."""
+    """The helper process: compile the kernels named on stdin, each saved to the cache. Exits
+    with 1 if one failed (the caller then compiles it itself)."""
     import importlib
 
-    module, name, sig = pickle.loads(sys.stdin.buffer.read())
-    getattr(importlib.import_module(module), name).compile(sig)
+    failed = False
+    for module, name, sig in pickle.loads(sys.stdin.buffer.read()):
+        try:
+            getattr(importlib.import_module(module), name).compile(sig)
+        except Exception:
+            failed = True
+    sys.exit(1 if failed else 0)

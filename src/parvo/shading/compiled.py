@@ -12,9 +12,9 @@ specular model, any lights, one- or two-sided lighting, local or infinite viewer
 emission constant).
 
 A stage's signature is known from the uniforms and the varying layout, before the arrays it
-shades exist: on a process's first draw, a stage not in Numba's cache is compiled by a helper
-process (:meth:`_Stage.compile_ahead`, :mod:`parvo._kernels.ahead`) while the draw compiles
-the stages before it.
+shades exist (:meth:`_Stage.kernels`): on a process's first draw, a stage not in Numba's cache
+is compiled by a helper process (:mod:`parvo._kernels.ahead`) while the draw compiles the
+stages before it.
 """
 
 import numba
@@ -22,7 +22,6 @@ import numpy as np
 from numba import types
 
 from ..pipeline import in_lanes
-from .._kernels import ahead
 from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT, kernel_tag,
                               sampler_tag, shade_visible)
 from ..textures import Texture
@@ -118,12 +117,11 @@ _OUT_TYPES = (types.Array(types.float32, 3, "C"), types.Array(types.bool_, 1, "C
 
 class _Stage:
     """The compiled stage of one draw: call it with (framebuffer, vis, setup, clipped,
-    state); :meth:`compile_ahead` may be called first."""
+    state)."""
 
     def __init__(self, program, args, sampler):
         self.program, self.args = program, args
         self.kernel, self.sampler = kernel_tag(program), sampler
-        self._helper = None
 
     def signature(self):
         """The Numba signature of the stage's :func:`shade_visible` call."""
@@ -131,14 +129,12 @@ class _Stage:
         return ((types.int64, types.int64) + tuple(numba.typeof(a) for a in head) + _DRAW_TYPES
                 + tuple(numba.typeof(a) for a in self.args) + _OUT_TYPES)
 
-    def compile_ahead(self):
-        """Compile the stage in a helper process while the draw's other stages run, if it
-        needs compiling (:func:`parvo._kernels.ahead.compile_ahead`)."""
-        self._helper = ahead.compile_ahead(shade_visible, self.signature())
+    def kernels(self):
+        """[(kernel, signature)] that the stage calls: for compiling them ahead
+        (:mod:`parvo._kernels.ahead`) before the draw's arrays exist."""
+        return [(shade_visible, self.signature())]
 
     def __call__(self, framebuffer, vis, setup, clipped, state):
-        ahead.wait(self._helper)
-        self._helper = None
         counts = np.zeros((LANES, 2), np.int64)
         # A clear not yet written is written by the stage, over each row just before the
         # row's fragments, when every channel is written (else before the draw).
