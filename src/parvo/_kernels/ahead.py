@@ -59,8 +59,12 @@ def compile_ahead(tasks):
     root = os.path.dirname(os.path.dirname(os.path.abspath(parvo.__file__)))
     code = (f"import sys; sys.path.insert(0, {root!r}); "
             f"from parvo._kernels.ahead import _helper; _helper()")
+    # The interpreter multiprocessing starts (an application embedding Python can name it).
+    from multiprocessing.spawn import get_executable
+
     try:
-        helper = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE,
+        helper = subprocess.Popen([os.fsdecode(get_executable()), "-c", code],
+                                  stdin=subprocess.PIPE,
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         helper.stdin.write(pickle.dumps(todo))
         helper.stdin.close()
@@ -84,8 +88,10 @@ def wait(helper):
 def settle():
     """Wait for every helper this process started: call it before calling a kernel that a
     helper may be compiling, so that two processes never compile one function at once."""
-    while _RUNNING:
-        wait(_RUNNING.pop())
+    for helper in list(_RUNNING):  # (from any thread: each waits for all)
+        wait(helper)
+        if helper in _RUNNING:
+            _RUNNING.remove(helper)
 
 
 def _helper():
