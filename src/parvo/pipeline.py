@@ -194,11 +194,9 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
 
 def _settle():
     """Wait for the helper of a first draw (if any) before calling what it compiles."""
-    import sys
+    from ._kernels import ahead
 
-    ahead = sys.modules.get("parvo._kernels.ahead")
-    if ahead is not None:
-        ahead.settle()
+    ahead.settle()
 
 
 def _kernels_after_visibility(program, stage):
