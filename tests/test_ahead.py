@@ -113,16 +113,78 @@ def test_a_shaders_draw_compiles_ahead_what_it_calls_after_visibility(monkeypatc
     # and the read-back then call.
     from parvo import pipeline
 
-    asked = []
+    asked, early = [], []
     monkeypatch.setattr(ahead, "compile_ahead", asked.append)
     monkeypatch.setattr(pipeline, "_first_draw", lambda: True)
+    # (What a compiled shader's draw compiles early is left to the draw, to be checked.)
+    monkeypatch.setattr(pipeline, "_compile_chunk_loop", lambda *args: early.append(args[3]))
+    p = np.array([[-0.9, -0.9, 0.2, 1.0], [2.7, -2.7, -4.0, 3.0], [0.0, 2.4, 1.0, 3.0]],
+                 np.float32)  # the second vertex is past z = -w: clipped
+    uv = np.array([[0, 0], [3, 0], [1, 4]], np.float32)
+    fb = parvo.Framebuffer(40, 30).clear(color=(0.1, 0.2, 0.3, 1.0))
+    stats = parvo.draw(fb, parvo.Program(vertex, fragment), {"p": p, "uv": uv},
+                       depth_test="less")
+    fb.to_array()
+    assert stats.clipped == 1
+    [tasks] = asked
+    if fragment is compiled_fragment:
+        # The helper compiles what the chunk loop calls, clipping, setup and visibility; this
+        # process what the draw calls after visibility.
+        assert tasks == pipeline._interpolation_kernels() + pipeline._kernels_before_visibility()
+        [after] = early
+        assert len(after) == 3
+        tasks = tasks + after
+    assert len(tasks) == (13 if fragment is compiled_fragment else 7)
+    for kernel, sig in tasks:
+        assert tuple(sig) in [tuple(s) for s in kernel.signatures], kernel.__name__
+
+
+def test_a_compiled_shaders_first_draw_compiles_its_chunk_loop_before_clipping(monkeypatch):
+    # A shader of its own (not cached: its loop is compiled in this process, once per shader
+    # object), so that its loop has no signature but those this test makes.
+    from parvo import pipeline
+    from parvo._kernels import chunks
+
+    @numba.njit(nogil=True)
+    def fragment(f, u):
+        out = np.empty((len(f.helper), 4), np.float32)
+        for i in range(len(out)):
+            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = f.uv[i, 1], 0.25, f.uv[i, 0], 1.0
+        return out
+
+    def loops():
+        key = chunks.Shader(fragment).type
+        return [s for s in chunks.shade_chunks_uncached.signatures if s[0] == key]
+
+    asked, at_clipping = [], []
+    clip = pipeline.clip_triangles
+
+    def clip_triangles(*args):
+        at_clipping.append((len(fragment.signatures), len(loops())))
+        return clip(*args)
+
+    monkeypatch.setattr(ahead, "compile_ahead", asked.append)
+    monkeypatch.setattr(pipeline, "_first_draw", lambda: True)
+    monkeypatch.setattr(pipeline, "clip_triangles", clip_triangles)
+    # (The test above checks what the draw calls after visibility.)
+    monkeypatch.setattr(pipeline, "_kernels_after_visibility", lambda program, stage: [])
     p = np.array([[-0.9, -0.9, 0.2, 1.0], [2.7, -2.7, 0.0, 3.0], [0.0, 2.4, 1.0, 3.0]],
                  np.float32)
     uv = np.array([[0, 0], [3, 0], [1, 4]], np.float32)
     fb = parvo.Framebuffer(40, 30).clear(color=(0.1, 0.2, 0.3, 1.0))
-    parvo.draw(fb, parvo.Program(vertex, fragment), {"p": p, "uv": uv}, depth_test="less")
-    fb.to_array()
-    [tasks] = asked
-    assert len(tasks) == (3 if fragment is compiled_fragment else 7)
-    for kernel, sig in tasks:
-        assert tuple(sig) in [tuple(s) for s in kernel.signatures], kernel.__name__
+    stats = parvo.draw(fb, parvo.Program(vertex, fragment), {"p": p, "uv": uv})
+    assert stats.fragments > 0 and len(asked) == 1
+    # The shader and its loop were compiled before clipping, for the types the draw used:
+    # the draw compiled no other.
+    assert at_clipping == [(1, 1)]
+    assert len(fragment.signatures) == 1 and len(loops()) == 1
+    colors = fb.color[fb.color[..., 1] == np.float32(0.25)]
+    assert len(colors) == stats.fragments
+
+    # A shader that does not compile is reported by the draw, as on any other draw.
+    @numba.njit(nogil=True)
+    def broken(f, u):
+        return f.no_such_varying
+
+    with pytest.raises(parvo.ShaderError, match="does not compile"):
+        parvo.draw(fb, parvo.Program(vertex, broken), {"p": p, "uv": uv})

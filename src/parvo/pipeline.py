@@ -115,14 +115,24 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     # A compiled fragment stage, when the program has one for these uniforms (opaque draws):
     # the same result as the shaders, in one pass over the visibility buffer. On a process's
     # first draw, what the draw calls after visibility is compiled in a second process, if it
-    # is not in the compile cache, while this one compiles the stages before it.
+    # is not in the compile cache, while this one compiles the stages before it. A compiled
+    # shader and its chunk loop, which only this process can compile, are compiled first
+    # instead, with what the draw calls after visibility, while the second process compiles
+    # what the loop calls (first: the loop is compiled after the shader) and the stages
+    # before visibility.
     stage = None
     if state.blend is None and program.compiled is not None:
         stage = program.compiled(u, vout.layout)
     if state.blend is None and _first_draw():
         from ._kernels import ahead
 
-        ahead.compile_ahead(_kernels_after_visibility(program, stage))
+        after = _kernels_after_visibility(program, stage)
+        if program.jit and stage is None:
+            ahead.compile_ahead(_interpolation_kernels() + _kernels_before_visibility())
+            _compile_chunk_loop(program, u, vout.layout, after)
+            _settle()
+        else:
+            ahead.compile_ahead(after)
 
     # Primitive assembly and clipping.
     clipped = clip_triangles(vout.position, vout.varyings, vout.layout.modes, triangles,
@@ -199,42 +209,127 @@ def _settle():
     ahead.settle()
 
 
-def _kernels_after_visibility(program, stage):
-    """[(kernel, signature)] of what an opaque draw calls after resolving visibility whose
-    argument types are known when it starts: a compiled stage's (``stage.kernels()``), else
-    the shader path's (the visible quads, the clear where nothing was drawn; for a NumPy
-    shader the covered fragments, the interpolation of the varyings and gl_FragCoord, the
-    facing and primitive ids, the colour writes), and the read-back's. A test checks them
-    against a draw's."""
+# Declared signatures of kernels (see ``_kernels.ahead``): Numba's types, and a(dtype, ndim),
+# the C-contiguous array.
+def _types():
     from numba import types
-
-    from ._kernels import interp, ops, raster
-
-    if stage is not None:
-        return list(getattr(stage, "kernels", list)())
 
     def a(dtype, ndim):
         return types.Array(dtype, ndim, "C")
 
-    i64, i32, u8, f32, f64, b = (types.int64, types.int32, types.uint8, types.float32,
-                                 types.float64, types.boolean)
+    return (a, types.int64, types.int32, types.int8, types.uint8, types.float32,
+            types.float64, types.boolean)
+
+
+def _kernels_after_visibility(program, stage):
+    """[(kernel, signature)] of what an opaque draw calls after resolving visibility whose
+    argument types are known when it starts: a compiled stage's (``stage.kernels()``), else
+    the shader path's (the visible quads, the clear where nothing was drawn; for a NumPy
+    shader the covered fragments, :func:`_interpolation_kernels` and the colour writes), and
+    the read-back's. A test checks them against a draw's."""
+    from ._kernels import ops, raster
+
+    if stage is not None:
+        return list(getattr(stage, "kernels", list)())
+    a, i64, i32, _, u8, f32, _, b = _types()
     lanes, color = (i64, i64), a(f32, 3)
-    quads = (a(i64, 1), a(i32, 1), a(i32, 1))  # tri, qx, qy
-    tasks = [(raster.visible_quads, lanes + (a(i32, 2), i64, a(i64, 1)) + quads + (a(u8, 1),))]
+    tasks = [(raster.visible_quads, lanes + (a(i32, 2), i64, a(i64, 1), a(i64, 1), a(i32, 1),
+                                             a(i32, 1), a(u8, 1)))]
     if not program.jit:
-        tasks += [
-            (raster.covered_fragments, (a(u8, 1), a(b, 1))),
-            (interp.interpolate_quads, lanes + quads + (i64, i64, a(f64, 2), a(f64, 2),
-                                                        a(i64, 2), a(f64, 2), a(i64, 1),
-                                                        a(f32, 2), a(types.int8, 1),
-                                                        a(i64, 1), a(i64, 1), a(f32, 1),
-                                                        a(f32, 2))),
-            (raster.quad_primitives, (a(i64, 1), i64, i64, a(b, 1), a(i64, 1), a(i64, 1),
-                                      a(b, 1), a(i64, 1))),
-            (ops.write_visible, (color, a(i32, 1), a(i32, 1), a(u8, 1), i64, i64, a(f32, 2),
-                                 a(f32, 2), a(b, 1), b))]
+        tasks += ([(raster.covered_fragments, (a(u8, 1), a(b, 1)))] + _interpolation_kernels()
+                  + [(ops.write_visible, (color, a(i32, 1), a(i32, 1), a(u8, 1), i64, i64,
+                                          a(f32, 2), a(f32, 2), a(b, 1), b))])
     return tasks + [(ops.fill_uncovered, lanes + (color, a(i32, 2), a(f32, 1))),
                     (ops.to_unorm8, lanes + (color, a(u8, 3)))]
+
+
+def _interpolation_kernels():
+    """[(kernel, signature)] of the interpolation of a chunk's varyings and gl_FragCoord, and
+    of its facing and primitive ids: what a NumPy shader's draw calls for each chunk, and a
+    compiled shader's chunk loop from compiled code."""
+    from ._kernels import interp, raster
+
+    a, i64, i32, i8, _, f32, f64, b = _types()
+    quads = (a(i64, 1), a(i32, 1), a(i32, 1))  # tri, qx, qy
+    return [
+        (interp.interpolate_quads, (i64, i64) + quads + (i64, i64, a(f64, 2), a(f64, 2),
+                                                         a(i64, 2), a(f64, 2), a(i64, 1),
+                                                         a(f32, 2), a(i8, 1), a(i64, 1),
+                                                         a(i64, 1), a(f32, 1), a(f32, 2))),
+        (raster.quad_primitives, (a(i64, 1), i64, i64, a(b, 1), a(i64, 1), a(i64, 1), a(b, 1),
+                                  a(i64, 1)))]
+
+
+def _kernels_before_visibility():
+    """[(kernel, signature)] of what a draw calls from clipping to visibility (the
+    classification and clipping of the triangles, their window coordinates, setup, binning and
+    visibility), whose argument types do not depend on the draw. A test checks them against a
+    draw's."""
+    from ._kernels import clip, raster
+
+    a, i64, i32, i8, _, f32, f64, b = _types()
+    lanes = (i64, i64)
+    return [
+        (clip._classify, lanes + (a(f32, 2), f64, f64, a(i64, 2), a(i32, 1), a(i8, 1))),
+        (clip.count_classes, (a(i8, 1),)),
+        (clip.clip_polygons, (a(f32, 2), a(f32, 2), a(b, 1), a(b, 1), a(i64, 2), a(i64, 1), f64,
+                              f64, i64, a(f64, 2), a(f64, 2), a(i64, 2), a(i64, 1))),
+        (raster._windows, lanes + (a(f32, 2),) + (f64,) * 6 + (a(f64, 1),) * 4
+         + (a(i64, 1),) * 2),
+        (raster.count_drawn, lanes + (a(i64, 1), a(i64, 1), a(i64, 2), b, i64, a(i64, 1))),
+        (raster.setup_triangles, lanes + (a(f64, 1),) * 4 + (a(i64, 1),) * 2
+         + (a(i64, 2), b) + (i64,) * 5 + (a(i64, 1), a(i64, 2), a(i64, 2), a(f64, 2),
+                                          a(f64, 2), a(i64, 2), a(i64, 1), a(i64, 1),
+                                          a(i64, 2), a(b, 1), a(i32, 2), a(f64, 2), a(i64, 1))),
+        (raster.bin_triangles, (a(i32, 2), a(i64, 1), i64, i64)),
+        (raster.resolve_visibility, lanes + (a(i64, 2), a(i64, 2), a(f64, 2), a(i64, 1),
+                                             a(i64, 2), a(f64, 2), a(i32, 2), a(i64, 1),
+                                             a(i64, 1), i64, a(f32, 2), a(i32, 2), i64, b,
+                                             f64)),
+    ]
+
+
+def _chunk_loop_kernels(program, u, layout):
+    """[(kernel, signature)]: the chunk loop an opaque draw of the compiled shader
+    ``program`` calls with uniforms ``u`` (:func:`parvo.jit.uniform_inputs`) and varyings laid
+    out by ``layout``, for its types (the draw's arrays are declared). A test checks it
+    against a draw's."""
+    from numba import typeof
+
+    from ._kernels import chunks
+
+    a, i64, i32, i8, u8, f32, f64, b = _types()
+    shader = chunks.Shader(program.fragment)
+    kernel = chunks.shade_chunks if shader.cached else chunks.shade_chunks_uncached
+    frags = typeof(_chunk_inputs(layout, 1)[0])
+    sig = ((shader.type, frags, frags, a(f32, 1), a(f32, 1), a(i64, 1), a(i64, 1), a(i64, 1),
+            typeof(u), i64, i64, i64)
+           + (a(i64, 1), a(i32, 1), a(i32, 1), a(u8, 1))  # the quads
+           + (a(f64, 2), a(f64, 2), a(i64, 2), a(f64, 2), a(i64, 1))  # Z, IW, vid, bary, prov
+           + (a(f32, 2), a(i8, 1), a(b, 1), a(i64, 1), a(i64, 1))  # varyings ... source
+           + (a(f32, 3), a(f32, 2), a(b, 1), a(b, 1), a(i64, 1)))  # colour, old ... status
+    return [(kernel, sig)]
+
+
+def _compile_chunk_loop(program, u, layout, then=()):
+    """Compile the shader and the chunk loop of a compiled shader's opaque draw before its
+    arrays exist (:func:`_chunk_loop_kernels`), then the kernels ``then`` [(kernel,
+    signature)] (each loaded instead where the cache has it). A shader that does not compile
+    is left for the draw to report, where it always does (and a declared signature that does
+    not, for the draw to compile its own)."""
+    from numba.core.errors import NumbaError
+
+    try:
+        compile_fragment_shader(program, _chunk_inputs(layout, 1)[0], u)
+        for kernel, sig in _chunk_loop_kernels(program, u, layout):
+            kernel.compile(sig)
+    except (ParvoError, NumbaError):
+        pass
+    for kernel, sig in then:
+        try:
+            kernel.compile(sig)
+        except NumbaError:
+            pass
 
 
 def _first_draw():
@@ -294,17 +389,8 @@ def _shade_visible_compiled(ctx, quads, framebuffer, state, save):
     threads = _shader_threads(nchunks, program)
     source = clipped.source
 
-    def inputs(n):
-        # A chunk of n quads: the shader's inputs, and the flat buffer of their varyings.
-        F = 4 * n
-        flat = np.empty(F * layout.width, np.float32)
-        frags = fragment_inputs(layout.split(flat, F), np.empty((F, 4), np.float32),
-                                np.empty(F, np.bool_), np.empty(F, np.bool_),
-                                np.empty(F, source.dtype))
-        return frags, flat, layout.planes(F)[0]
-
-    lanes = [inputs(min(chunk, nq)) for _ in range(threads)]
-    tail = inputs(nq % chunk or chunk)
+    lanes = [_chunk_inputs(layout, min(chunk, nq), source.dtype) for _ in range(threads)]
+    tail = _chunk_inputs(layout, nq % chunk or chunk, source.dtype)
     compile_fragment_shader(program, lanes[0][0], u)
     step = layout.planes(1)[1]
     old = np.empty((4 * nq if save else 0, 4), np.float32)
@@ -342,6 +428,16 @@ def _shade_visible_compiled(ctx, quads, framebuffer, state, save):
         undo()
         return False
     return True
+
+
+def _chunk_inputs(layout, n, source=np.int64):
+    """A chunk of n quads of a compiled shader: its inputs (primitive ids of dtype
+    ``source``), the flat buffer of their varyings and where each column starts in it."""
+    F = 4 * n
+    flat = np.empty(F * layout.width, np.float32)
+    frags = fragment_inputs(layout.split(flat, F), np.empty((F, 4), np.float32),
+                            np.empty(F, np.bool_), np.empty(F, np.bool_), np.empty(F, source))
+    return frags, flat, layout.planes(F)[0]
 
 
 # The number of bits set in a quad's 4-bit coverage mask.

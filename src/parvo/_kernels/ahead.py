@@ -6,7 +6,10 @@ its arguments exist can be compiled meanwhile by a helper process, into the cach
 share; when this process calls it, Numba loads it from the cache instead of compiling it.
 On a process's first opaque draw, the kernels it calls after visibility (a built-in program's
 fragment stage, or a shader's quads, interpolation and writes, and the read-back) are
-compiled so while the draw compiles clipping, setup and visibility (``pipeline._draw``).
+compiled so while the draw compiles clipping, setup and visibility (``pipeline._draw``); for
+a compiled shader, whose shader and chunk loop only the draw's process can compile, those
+of clipping, setup and visibility and the loop's callees are, while the draw compiles the
+rest.
 
 A helper is started only when it can help: the JIT is on, parvo may use more than one thread,
 the kernel is neither compiled in this process nor in the disk cache, and
