@@ -113,6 +113,31 @@ def test_the_stage_variant_follows_the_sampler_state():
     assert sampler_tag(nearest.sampler_arrays()) == general
 
 
+def test_an_untextured_draw_takes_the_sampler_tag_a_textured_draw_needed(monkeypatch):
+    # Its pixels are the same with either tag (it reads no texel): after a draw that needed
+    # the general filters, and none with the vector-lane ones, it takes the former's stage.
+    from parvo.shading import compiled
+
+    class Stage(compiled._Stage):
+        def __init__(self, *args):
+            super().__init__(*args)
+            seen.add(self.sampler)
+
+    monkeypatch.setattr(compiled, "_Stage", Stage)
+    material = Material(base_color=(0.8, 0.3, 0.2), specular=0.6)
+    images, tags = [], []
+    for shaded in [set(), {()}, {(), (0,)}]:
+        monkeypatch.setattr(compiled, "_SHADED_TAGS", set(shaded))
+        seen = set()
+        fb, _ = _draw(programs.phong, material, LIGHTS["point"])
+        images.append(fb.color.copy())
+        tags.append(seen)
+    assert tags == [{(0,)}, {()}, {(0,)}]
+    assert all((image == images[0]).all() for image in images[1:])
+    fb, _ = _draw(_plain(programs.phong), material, LIGHTS["point"])
+    assert (fb.color == images[0]).all()
+
+
 def test_an_untextured_draw_passes_a_sampler_of_the_real_dtypes():
     # Then the stage compiled for a textured draw of the program also serves an untextured
     # one (with the same tags) instead of being compiled again for other argument types.

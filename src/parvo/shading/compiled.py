@@ -37,6 +37,11 @@ _NO_TEXTURE = (np.zeros((1, 4), np.float32), np.zeros(1, np.int64), np.ones(1, n
                np.ones(1, np.int64), np.zeros(2, np.int64), np.zeros(4, np.int64),
                np.zeros(4, np.float64), np.zeros(4, np.float64))
 _NO_CLEAR = np.zeros(0, np.float32)  # shade_visible's clear colour when there is none
+# The sampler tags (shade.sampler_tag) of the stages this process has shaded with. A draw
+# without a texture reads no texel, so either tag gives it the same pixels: it takes the
+# general filters' tag where a textured draw has needed it and no draw the vector-lane tag,
+# so that the stage (and its row gathering) compiled for the textured draw serves it too.
+_SHADED_TAGS = set()
 
 
 #: The light the vertex processor passes to gouraud's and flat's fragment shader.
@@ -100,7 +105,12 @@ def _stage(program, u, layout):
             np.array([_get(u, name) for name in ("gooch_blue", "gooch_yellow", "gooch_alpha",
                                                  "gooch_beta")], np.float32))
 
-    return _Stage(program, args, sampler_tag(tex if textured else None))
+    return _Stage(program, args, sampler_tag(tex) if textured else _untextured_tag())
+
+
+def _untextured_tag():
+    lanes, general = sampler_tag(None), ()
+    return general if general in _SHADED_TAGS and lanes not in _SHADED_TAGS else lanes
 
 
 # The types of what a draw gives the stage besides the uniforms' arrays, for compiling it
@@ -145,6 +155,7 @@ class _Stage:
         if clear is None:
             clear = _NO_CLEAR
 
+        _SHADED_TAGS.add(self.sampler)
         # Each lane writes only its own rows of pixels: the same image on any thread count.
         in_lanes(shade_visible, self.program, self.kernel, self.sampler, vis, setup.start,
                  setup.ntx, setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
