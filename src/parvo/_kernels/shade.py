@@ -53,7 +53,8 @@ def sampler_tag(sampler):
     vector-lane filters alone, when every sample of ``sampler`` takes them
     (:func:`sampling.filters_in_lanes`) or there is no texture (None); () for all of them.
     Like a shader variant for the sampler's state: less code to compile for the usual
-    texture."""
+    texture. (A draw with no texture may take either: ``shading.compiled`` picks the one
+    already compiled for a textured draw.)"""
     return (0,) if sampler is None or filters_in_lanes(sampler) else ()
 
 
