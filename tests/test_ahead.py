@@ -54,6 +54,7 @@ def test_a_helper_compiles_a_kernel_into_the_cache_this_process_loads(tmp_path):
         assert not ahead.cached(fill_color, sig)
         helper = ahead.compile_ahead([(fill_color, sig)])
         assert helper is not None
+        assert ahead.compiling() == {fill_color}  # (its interpreter takes a while to start)
         ahead.wait(helper)
         assert helper.returncode == 0
         assert ahead.cached(fill_color, sig)
@@ -71,6 +72,7 @@ def test_a_helper_compiles_a_kernel_into_the_cache_this_process_loads(tmp_path):
         helper = ahead.compile_ahead([(local, sig), (fill_color, other)])
         assert helper is not None
         ahead.settle()
+        assert ahead.compiling() == set()
         assert helper.returncode != 0
         assert ahead.cached(fill_color, other)  # the task after the failed one
         a = np.zeros(4)
@@ -188,3 +190,54 @@ def test_a_compiled_shaders_first_draw_compiles_its_chunk_loop_before_clipping(m
 
     with pytest.raises(parvo.ShaderError, match="does not compile"):
         parvo.draw(fb, parvo.Program(vertex, broken), {"p": p, "uv": uv})
+
+
+class _Kernel:
+    def __init__(self, name):
+        self.name, self.compiled = name, []
+
+    def compile(self, sig):
+        self.compiled.append(sig)
+
+
+def test_what_is_expected_later_is_compiled_while_a_helper_works(monkeypatch):
+    # Only kernels the helper does not compile itself, and only while it works.
+    from parvo import pipeline
+
+    mine, its = _Kernel("mine"), _Kernel("its")
+    busy = {its}
+    monkeypatch.setattr(ahead, "compiling", lambda: set(busy))
+    with pipeline._expecting([(its, ("a",)), (mine, ("b",))]):
+        pipeline._settle()
+        pipeline._settle()  # (once)
+    assert mine.compiled == [("b",)] and its.compiled == []
+    busy.clear()
+    with pipeline._expecting([(mine, ("c",))]):
+        pipeline._settle()
+    assert mine.compiled == [("b",)] and not pipeline._EXPECTED
+
+
+def test_a_render_with_outlines_expects_what_the_outlines_call(monkeypatch):
+    from parvo import rendering
+    from parvo.scene import Object, Scene, Toon, uv_sphere
+    from parvo.shading.outlines import outline_program
+
+    expected = []
+    expecting = rendering._expecting
+
+    def spy(tasks):
+        expected.append(list(tasks))
+        return expecting(tasks)
+
+    monkeypatch.setattr(rendering, "_expecting", spy)
+    ball = Object(uv_sphere(12, 6), Toon(base_color=(0.2, 0.5, 0.8)),
+                  outline=dict(width=2.0, color=(0, 0, 0)))
+    plain = Object(uv_sphere(12, 6), Toon(base_color=(0.2, 0.5, 0.8)), position=(1, 0, 0))
+    parvo.render(Scene([plain]), 48, 32)
+    image = parvo.render(Scene([plain, ball]), 48, 32)
+    image.to_array()
+    assert image.outline_stats[1].draw.fragments > 0
+    tasks = rendering._kernels_after_visibility(outline_program, None)
+    assert expected == [[], tasks]
+    for kernel, sig in tasks:  # what the outlines' draw and the read-back called
+        assert tuple(sig) in [tuple(s) for s in kernel.signatures], kernel.__name__

@@ -8,6 +8,7 @@ shader discards, or the draw blends, fragments go through the per-fragment opera
 primitive order instead. Both give GL's result.
 """
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import partial
 
@@ -202,10 +203,39 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     return stats
 
 
+# [(kernel, signature)] that a caller expects this process to call in a later draw
+# (_expecting): compiled by it while it waits for a first draw's helper, rather than later.
+_EXPECTED = []
+
+
+@contextmanager
+def _expecting(tasks):
+    """Within the block, this process expects to call ``tasks`` (declared as for
+    ``_kernels.ahead``) in a later draw: :func:`_settle` compiles them while it waits."""
+    _EXPECTED[:] = tasks
+    try:
+        yield
+    finally:
+        _EXPECTED.clear()
+
+
 def _settle():
-    """Wait for the helper of a first draw (if any) before calling what it compiles."""
+    """Wait for the helper of a first draw (if any) before calling what it compiles. While
+    it works, compile the kernels expected later that it does not compile (other functions
+    than its own: the two never compile one function at once)."""
+    from numba.core.errors import NumbaError
+
     from ._kernels import ahead
 
+    busy = ahead.compiling()
+    if busy:
+        for kernel, sig in _EXPECTED:
+            if kernel not in busy:
+                try:
+                    kernel.compile(sig)
+                except NumbaError:  # a declaration out of date: compiled when called
+                    pass
+        _EXPECTED.clear()
     ahead.settle()
 
 

@@ -28,11 +28,11 @@ import numpy as np
 
 from .errors import ShapeError
 from .framebuffer import Framebuffer, _check_size
-from .pipeline import draw
+from .pipeline import _expecting, _kernels_after_visibility, draw
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .shading.lights import pack_lights
-from .shading.outlines import draw_outlines
+from .shading.outlines import draw_outlines, outline_program
 from .shading.programs import uniforms
 
 __all__ = ["render", "Image"]
@@ -192,13 +192,16 @@ def render(scene, width=640, height=480, *, camera=None, supersample=1):
     projection = camera.projection(width / height)
     lights = pack_lights(scene.lights, view)
 
-    # The objects, one draw call each
+    # The objects, one draw call each (with a cold compile cache, what the outlines' draws
+    # call is compiled while a helper compiles the first object's fragment stage)
     stats = []
-    for obj, (program, options, two_sided) in zip(scene.objects, draws):
-        u = uniforms(view, projection, obj.transform, lights, obj.material, **options)
-        stats.append(draw(fb, program, obj.mesh.attributes, obj.mesh.indices, u,
-                          depth_test="less", cull_face=None if two_sided else "back",
-                          front_face="cw" if obj.mirrored else "ccw"))
+    outlined = any(obj.outline for obj in scene.objects)
+    with _expecting(_kernels_after_visibility(outline_program, None) if outlined else []):
+        for obj, (program, options, two_sided) in zip(scene.objects, draws):
+            u = uniforms(view, projection, obj.transform, lights, obj.material, **options)
+            stats.append(draw(fb, program, obj.mesh.attributes, obj.mesh.indices, u,
+                              depth_test="less", cull_face=None if two_sided else "back",
+                              front_face="cw" if obj.mirrored else "ccw"))
 
     # The outlines, over the finished depth buffer
     outline_stats = []

@@ -9,7 +9,8 @@ fragment stage, or a shader's quads, interpolation and writes, and the read-back
 compiled so while the draw compiles clipping, setup and visibility (``pipeline._draw``); for
 a compiled shader, whose shader and chunk loop only the draw's process can compile, those
 of clipping, setup and visibility and the loop's callees are, while the draw compiles the
-rest.
+rest. While a draw waits for a helper, it may compile other functions than the helper's
+(:func:`compiling` says which are the helper's).
 
 A helper is started only when it can help: the JIT is on, parvo may use more than one thread,
 the kernel is neither compiled in this process nor in the disk cache, and
@@ -27,6 +28,7 @@ import numba
 # A helper still compiling after this long is stopped and the caller compiles for itself.
 TIMEOUT = 1800.0
 _RUNNING = []  # helpers started and not yet waited for
+_TASKS = {}  # helper -> the dispatchers it compiles
 
 
 def cached(dispatcher, sig):
@@ -53,8 +55,8 @@ def compile_ahead(tasks):
         return None
     if numba.get_num_threads() < 2:
         return None
-    todo = [(d.py_func.__module__, d.py_func.__name__, tuple(sig)) for d, sig in tasks
-            if not cached(d, sig)]
+    pending = [(d, tuple(sig)) for d, sig in tasks if not cached(d, sig)]
+    todo = [(d.py_func.__module__, d.py_func.__name__, sig) for d, sig in pending]
     if not todo:
         return None
     import parvo
@@ -74,7 +76,14 @@ def compile_ahead(tasks):
     except OSError:
         return None
     _RUNNING.append(helper)
+    _TASKS[helper] = {d for d, _ in pending}
     return helper
+
+
+def compiling():
+    """The dispatchers that helpers of this process may be compiling now (none once
+    :func:`settle` returns)."""
+    return set().union(*(_TASKS.get(h, ()) for h in _RUNNING if h.poll() is None))
 
 
 def wait(helper):
@@ -95,6 +104,7 @@ def settle():
         wait(helper)
         if helper in _RUNNING:
             _RUNNING.remove(helper)
+        _TASKS.pop(helper, None)
 
 
 def _helper():
