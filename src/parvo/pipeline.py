@@ -223,20 +223,26 @@ def _settle():
     """Wait for the helper of a first draw (if any) before calling what it compiles. While
     it works, compile the kernels expected later that it does not compile (other functions
     than its own: the two never compile one function at once)."""
-    from numba.core.errors import NumbaError
-
     from ._kernels import ahead
 
     busy = ahead.compiling()
     if busy:
-        for kernel, sig in _EXPECTED:
-            if kernel not in busy:
-                try:
-                    kernel.compile(sig)
-                except NumbaError:  # a declaration out of date: compiled when called
-                    pass
+        _compile_declared([(kernel, sig) for kernel, sig in _EXPECTED if kernel not in busy])
         _EXPECTED.clear()
     ahead.settle()
+
+
+def _compile_declared(tasks):
+    """Compile [(kernel, signature)] in this process (each loaded instead where the cache has
+    it); a declaration out of date that does not compile is left for the call to compile its
+    own."""
+    from numba.core.errors import NumbaError
+
+    for kernel, sig in tasks:
+        try:
+            kernel.compile(sig)
+        except NumbaError:
+            pass
 
 
 # Declared signatures of kernels (see ``_kernels.ahead``): Numba's types, and a(dtype, ndim),
@@ -319,11 +325,11 @@ def _kernels_before_visibility():
     ]
 
 
-def _chunk_loop_kernels(program, u, layout):
+def _chunk_loop_kernels(program, u, fragments):
     """[(kernel, signature)]: the chunk loop an opaque draw of the compiled shader
-    ``program`` calls with uniforms ``u`` (:func:`parvo.jit.uniform_inputs`) and varyings laid
-    out by ``layout``, for its types (the draw's arrays are declared). A test checks it
-    against a draw's."""
+    ``program`` calls with uniforms ``u`` (:func:`parvo.jit.uniform_inputs`) and shader inputs
+    of the types of ``fragments`` (:func:`_chunk_inputs`); the draw's arrays are declared. A
+    test checks it against a draw's."""
     from numba import typeof
 
     from ._kernels import chunks
@@ -331,7 +337,7 @@ def _chunk_loop_kernels(program, u, layout):
     a, i64, i32, i8, u8, f32, f64, b = _types()
     shader = chunks.Shader(program.fragment)
     kernel = chunks.shade_chunks if shader.cached else chunks.shade_chunks_uncached
-    frags = typeof(_chunk_inputs(layout, 1)[0])
+    frags = typeof(fragments)
     sig = ((shader.type, frags, frags, a(f32, 1), a(f32, 1), a(i64, 1), a(i64, 1), a(i64, 1),
             typeof(u), i64, i64, i64)
            + (a(i64, 1), a(i32, 1), a(i32, 1), a(u8, 1))  # the quads
@@ -344,22 +350,18 @@ def _chunk_loop_kernels(program, u, layout):
 def _compile_chunk_loop(program, u, layout, then=()):
     """Compile the shader and the chunk loop of a compiled shader's opaque draw before its
     arrays exist (:func:`_chunk_loop_kernels`), then the kernels ``then`` [(kernel,
-    signature)] (each loaded instead where the cache has it). A shader that does not compile
-    is left for the draw to report, where it always does (and a declared signature that does
-    not, for the draw to compile its own)."""
+    signature)] (:func:`_compile_declared`). A shader that does not compile is left for the
+    draw to report, where it always does."""
     from numba.core.errors import NumbaError
 
+    fragments = _chunk_inputs(layout, 1)[0]
     try:
-        compile_fragment_shader(program, _chunk_inputs(layout, 1)[0], u)
-        for kernel, sig in _chunk_loop_kernels(program, u, layout):
+        compile_fragment_shader(program, fragments, u)
+        for kernel, sig in _chunk_loop_kernels(program, u, fragments):
             kernel.compile(sig)
     except (ParvoError, NumbaError):
         pass
-    for kernel, sig in then:
-        try:
-            kernel.compile(sig)
-        except NumbaError:
-            pass
+    _compile_declared(then)
 
 
 def _first_draw():
