@@ -350,9 +350,10 @@ def test_vector_operations_are_their_scalar_definitions():
         assert got_acc.tobytes() == want_acc.tobytes()
 
 
-def test_packing_a_quads_covered_pixels_is_the_scalar_definition():
-    # The covered pixels of a quad are appended to structure-of-arrays buffers with masked
-    # compress stores: in pixel order, nothing written past them, for every coverage mask.
+def _check_packing():
+    # The covered pixels of a quad are appended to structure-of-arrays buffers (compressed in
+    # a register and stored with a mask on AVX-512, compress stores elsewhere): in pixel
+    # order, nothing written past them, for every coverage mask.
     from numba import njit
 
     from parvo._kernels import simd
@@ -386,6 +387,29 @@ def test_packing_a_quads_covered_pixels_is_the_scalar_definition():
         assert got[2][:, at:at + n].tolist() == [[37 + (m & 1) for m in covered],
                                                  [1022 + (m >> 1) for m in covered]]
         assert (got[1][:, at + n:] == -7).all() and (got[0][[0, 2]] == -7).all()
+
+
+
+
+def test_packing_a_quads_covered_pixels_is_the_scalar_definition():
+    _check_packing()
+
+
+def test_packing_without_avx512_is_the_scalar_definition():
+    # The same check compiled for a processor without AVX-512 (Haswell's features alone),
+    # which takes the other code path.
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_CPU_NAME="haswell", NUMBA_CPU_FEATURES="")
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import test_compiled; "
+            "from numba.core.registry import cpu_target; "
+            "assert '+avx512f' not in cpu_target.target_context.codegen()._tm_features; "
+            "test_compiled._check_packing()")
+    r = subprocess.run([sys.executable, "-c", code, os.path.dirname(__file__)], env=env,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
 
 
 def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():

@@ -436,15 +436,45 @@ def _mask4(context, builder, bits, bits_t):
     return builder.bitcast(builder.trunc(b, ir.IntType(4)), ir.VectorType(ir.IntType(1), 4))
 
 
-def _compress(builder, value, ptr, mask):
+def _register_compress(context):
+    """Whether the target compiles for has AVX-512's compress in registers (AVX512F and VL).
+    Some processors that have it run the compress to memory far slower (Zen 4: microcoded)
+    than a compress in a register followed by a masked store, which all run fast."""
+    features = getattr(context.codegen(), "_tm_features", "")
+    return "+avx512f" in features and "+avx512vl" in features
+
+
+def _compress(context, builder, value, ptr, mask):
     """Stores the lanes of ``value`` where ``mask`` is set to consecutive elements from
-    ``ptr`` (llvm.masked.compressstore: vcompressps/vcompresspd on AVX-512)."""
+    ``ptr``, nothing past them: on AVX-512, compressed in a register (vcompressps, vpcompressq)
+    and stored with a mask of its first lanes; elsewhere llvm.masked.compressstore (which LLVM
+    turns into scalar conditional stores)."""
     vec = value.type
     name = {ir.FloatType(): "f32", ir.DoubleType(): "f64", _I64: "i64"}[vec.element]
-    fnty = ir.FunctionType(ir.VoidType(), [vec, vec.element.as_pointer(), mask.type])
-    fn = cgutils.get_or_insert_function(builder.module, fnty,
-                                        f"llvm.masked.compressstore.v{vec.count}{name}")
-    builder.call(fn, [value, ptr, mask])
+    if not _register_compress(context):
+        fnty = ir.FunctionType(ir.VoidType(), [vec, vec.element.as_pointer(), mask.type])
+        fn = cgutils.get_or_insert_function(builder.module, fnty,
+                                            f"llvm.masked.compressstore.v{vec.count}{name}")
+        builder.call(fn, [value, ptr, mask])
+        return
+    compress = cgutils.get_or_insert_function(
+        builder.module, ir.FunctionType(vec, [vec, vec, mask.type]),
+        f"llvm.x86.avx512.mask.compress.v{vec.count}{name}")
+    packed = builder.call(compress, [value, ir.Constant(vec, None), mask])
+    # The first n lanes, n the number of lanes set.
+    i32 = ir.IntType(32)
+    ctpop = cgutils.get_or_insert_function(builder.module, ir.FunctionType(i32, [i32]),
+                                           "llvm.ctpop.i32")
+    n = builder.call(ctpop, [builder.zext(builder.bitcast(mask, ir.IntType(vec.count)), i32)])
+    lanes = ir.VectorType(i32, vec.count)
+    first = builder.icmp_unsigned("<", ir.Constant(lanes, list(range(vec.count))),
+                                  _splat(builder, n, lanes))
+    store = cgutils.get_or_insert_function(
+        builder.module, ir.FunctionType(ir.VoidType(), [vec, vec.element.as_pointer(), i32,
+                                                        first.type]),
+        f"llvm.masked.store.v{vec.count}{name}.p0")
+    align = 4 if name == "f32" else 8
+    builder.call(store, [packed, ptr, ir.Constant(i32, align), first])
 
 
 @intrinsic
@@ -456,7 +486,7 @@ def _quad_smooth_packed(typingctx, pw, a0, a1, a2, out, row, at, bits):
     def codegen(context, builder, sig, args):
         t = sig.args
         dst = _at(context, builder, t[4], args[4], args[5], t[5], args[6], t[6])
-        _compress(builder, _smooth(context, builder, sig, args), dst,
+        _compress(context, builder, _smooth(context, builder, sig, args), dst,
                   _mask4(context, builder, args[7], t[7]))
         return context.get_dummy_value()
 
@@ -486,7 +516,7 @@ def _pack_channels(typingctx, acc, bits, out, at):
                                                                 [c, 4 + c, 8 + c, 12 + c]))
             dst = _at(context, builder, t[2], args[2], ir.Constant(_I64, c), types.int64,
                       args[3], t[3])
-            _compress(builder, column, dst, mask)
+            _compress(context, builder, column, dst, mask)
         return context.get_dummy_value()
 
     return sig, codegen
@@ -507,7 +537,7 @@ def _pack_pixels(typingctx, qx, qy, bits, out, at):
             o = _splat(builder, context.cast(builder, args[k], t[k], types.int64), i64x4)
             dst = _at(context, builder, t[3], args[3], ir.Constant(_I64, k), types.int64,
                       args[4], t[4])
-            _compress(builder, builder.add(o, ir.Constant(i64x4, steps)), dst, mask)
+            _compress(context, builder, builder.add(o, ir.Constant(i64x4, steps)), dst, mask)
         return context.get_dummy_value()
 
     return sig, codegen
