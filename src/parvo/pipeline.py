@@ -321,7 +321,7 @@ def _kernels_before_visibility():
         (raster.resolve_visibility, lanes + (a(i64, 2), a(i64, 2), a(f64, 2), a(i64, 1),
                                              a(i64, 2), a(f64, 2), a(i32, 2), a(i64, 1),
                                              a(i64, 1), i64, a(f32, 2), a(i32, 2), i64, b,
-                                             f64)),
+                                             f64, a(i64, 1))),
     ]
 
 

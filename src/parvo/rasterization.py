@@ -174,7 +174,8 @@ def resolve_visibility(setup, framebuffer, state):
     vis = np.empty(depth.shape, np.int32)  # every pixel written by the kernel's tiles
     s = setup
     in_lanes(_k.resolve_visibility, s.X, s.Y, s.Z, s.area, s.bias, s.bary, s.bbox, s.start,
-             s.tris, s.ntx, depth, vis, state.depth_func, state.depth_mask, clear)
+             s.tris, s.ntx, depth, vis, state.depth_func, state.depth_mask, clear,
+             np.zeros(1, np.int64))
     return vis
 
 

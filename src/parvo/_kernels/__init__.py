@@ -4,7 +4,13 @@ Public modules check their input and then call these. With ``NUMBA_DISABLE_JIT=1
 as plain Python (slowly), which makes them easy to step through.
 """
 
+import threading
+
 import numba
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic, overload
 
 # Below this many elements work stays on the calling thread: waking the pool's threads costs
 # more than the work (on some machines milliseconds, when they have gone to sleep).
@@ -33,3 +39,39 @@ def lanes_for(n):
     calling thread) below ``SERIAL_BELOW``, else its default (None)."""
     return 1 if n < SERIAL_BELOW else None
 
+
+
+_CLAIM_LOCK = threading.Lock()
+
+
+def claim(counter):
+    """counter[0], incremented at once (atomically) for the next call, from any thread: how
+    the threads that :func:`parvo.pipeline.in_lanes` runs share a kernel's lanes, each taking
+    the next one when it is free, so that none waits on another's costlier lanes. counter:
+    (1,) int64, 0 before the kernel runs."""
+    with _CLAIM_LOCK:
+        value = counter[0]
+        counter[0] = value + 1
+    return value
+
+
+@intrinsic
+def _claim(typingctx, counter):
+    if not (isinstance(counter, types.Array) and counter.dtype == types.int64
+            and counter.ndim == 1):
+        return None
+
+    def codegen(context, builder, sig, args):
+        a = context.make_array(sig.args[0])(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, sig.args[0], a,
+                                       [ir.Constant(ir.IntType(64), 0)])
+        return builder.atomic_rmw("add", ptr, ir.Constant(ir.IntType(64), 1), "monotonic")
+
+    return types.int64(counter), codegen
+
+
+@overload(claim, inline="always")
+def _claim_overload(counter):
+    def impl(counter):
+        return _claim(counter)
+    return impl

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from . import lane_span, lanes_for, njit
+from . import claim, lane_span, lanes_for, njit
 
 SUBPIXEL_BITS = 8
 ONE = 1 << SUBPIXEL_BITS
@@ -317,10 +317,11 @@ def depth_passes(func, z, stored):
 
 @njit(cache=True, nogil=True, _nrt=False)
 def resolve_visibility(lane0, step, X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth,
-                       vis, depth_func, depth_mask, clear_depth):
-    """Opaque draws: the winning triangle of every pixel, in primitive order; tiles lane0,
-    lane0 + LANES, ... dealt to lanes lane0, lane0 + step, ... (call it from ``step``
-    threads, lane0 = 0 .. step - 1; it releases the GIL).
+                       vis, depth_func, depth_mask, clear_depth, claims):
+    """Opaque draws: the winning triangle of every pixel, in primitive order; tiles lane,
+    lane + LANES, ... of lane 0 .. LANES - 1, each lane taken by the next thread free
+    (:func:`claim` on ``claims``, (1,) int64 zero; call it from ``step`` threads, lane0 =
+    0 .. step - 1; it releases the GIL).
 
     For each covered pixel centre, in primitive order, the depth test (func < 0: disabled,
     every fragment passes) decides whether the triangle replaces the pixel's winner in ``vis``
@@ -330,8 +331,11 @@ def resolve_visibility(lane0, step, X, Y, Z, area, bias, bary, bbox, start, tris
     each tile first sets its pixels' depth to it: a clear not yet written (glClear).
     """
     ntiles = start.shape[0] - 1
-    # Tiles dealt to LANES lanes in turn: each thread gets tiles from the whole image.
-    for lane in range(lane0, LANES, step):
+    # Tiles dealt to LANES lanes in turn: each lane has tiles from the whole image.
+    while True:
+        lane = claim(claims)
+        if lane >= LANES:
+            break
         for tile in range(lane, ntiles, LANES):
             _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
                           depth_func, depth_mask, clear_depth)

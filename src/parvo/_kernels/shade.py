@@ -17,7 +17,7 @@ together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
 
 import numpy as np
 
-from . import njit
+from . import claim, njit
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01, fill_row
 from .raster import TILE, block_ids, quad_mask
@@ -64,7 +64,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
                   tparams, tborder, base_color, specular, emission, ambient, kind, position,
                   to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
                   phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
-                  clear, counts):
+                  clear, counts, claims):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
     ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
@@ -81,7 +81,8 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
     not yet written; every channel of ``cmask`` must be on). ``counts`` (LANES, 2) gets the
     quads and fragments shaded.
 
-    Does lanes lane0, lane0 + step, ... of the LANES: call it from ``step`` threads with
+    Its threads share the LANES lanes, each taking the next lane (:func:`claim` on
+    ``claims``, (1,) int64 zero) until none is left: call it from ``step`` threads with
     lane0 = 0 .. step - 1 (it releases the GIL) to use them all. A Python thread pool rather
     than a parallel loop, whose body Numba compiles very slowly.
     """
@@ -112,7 +113,10 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
     QB = np.empty(cap, np.int64)
     QA = np.empty(cap, np.int64)
     LOD = np.empty((4, cap))
-    for lane in range(lane0, LANES, step):
+    while True:
+        lane = claim(claims)
+        if lane >= LANES:
+            break
         nq = 0
         nf = 0
         # Bands lane, lane + LANES, ... of BAND rows of 2x2 blocks.

@@ -115,14 +115,15 @@ def _untextured_tag():
 
 # The types of what a draw gives the stage besides the uniforms' arrays, for compiling it
 # before they exist: the visibility buffer; TriangleSetup's start, ntx, IW, vid, prov, bary
-# and front; the clipped varyings; then the colour buffer, the colour mask, the clear colour
-# and the counts (a test checks them against a draw's).
+# and front; the clipped varyings; then the colour buffer, the colour mask, the clear colour,
+# the counts and the lanes' claim counter (a test checks them against a draw's).
 _DRAW_TYPES = (types.Array(types.int32, 2, "C"), types.Array(types.int64, 1, "C"), types.int64,
                types.Array(types.float64, 2, "C"), types.Array(types.int64, 2, "C"),
                types.Array(types.int64, 1, "C"), types.Array(types.float64, 2, "C"),
                types.Array(types.bool_, 1, "C"), types.Array(types.float32, 2, "C"))
 _OUT_TYPES = (types.Array(types.float32, 3, "C"), types.Array(types.bool_, 1, "C"),
-              types.Array(types.float32, 1, "C"), types.Array(types.int64, 2, "C"))
+              types.Array(types.float32, 1, "C"), types.Array(types.int64, 2, "C"),
+              types.Array(types.int64, 1, "C"))
 
 
 class _Stage:
@@ -159,7 +160,8 @@ class _Stage:
         # Each lane writes only its own rows of pixels: the same image on any thread count.
         in_lanes(shade_visible, self.program, self.kernel, self.sampler, vis, setup.start,
                  setup.ntx, setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
-                 clipped.varyings, *self.args, color, state.color_mask, clear, counts)
+                 clipped.varyings, *self.args, color, state.color_mask, clear, counts,
+                 np.zeros(1, np.int64))
         quads, fragments = counts.sum(axis=0)
         return int(quads), int(fragments)
 
