@@ -139,3 +139,28 @@ def test_texture_on_one_thread_is_the_parallel_kernel(threads, dtype):
     parvo.set_num_threads(1)
     alone = parvo.texture(tex, uv, 0.25)
     assert np.array_equal(shared, alone)
+
+
+def test_threads_claim_each_lane_once():
+    # Kernels' threads share lanes through an atomic counter: every value is taken by
+    # exactly one thread, however their calls interleave.
+    from parvo._kernels import claim
+    from parvo.pipeline import in_lanes
+
+    @numba.njit(nogil=True)
+    def take(lane0, step, counter, owner, n):
+        while True:
+            k = claim(counter)
+            if k >= n:
+                break
+            owner[k] = owner[k] + 1 + lane0 * 1000
+            for _ in range(200):  # some work, so that the threads overlap
+                owner[k] = owner[k] ^ 0
+
+    n = 20000
+    counter, owner = np.zeros(1, np.int64), np.zeros(n, np.int64)
+    in_lanes(take, counter, owner, n, threads=2)
+    assert np.all(owner % 1000 == 1)  # each value once
+    assert counter[0] == n + 2  # and one past the end for each thread
+    plain = np.zeros(1, np.int64)
+    assert [claim(plain) for _ in range(3)] == [0, 1, 2]  # the Python definition
