@@ -560,7 +560,16 @@ def in_lanes(kernel, *args, threads=None):
     if step == 1:
         kernel(0, 1, *args)
         return
-    list(thread_pool(step).map(lambda lane0: kernel(lane0, step, *args), range(step)))
+    # Lane 0 on this thread, the others on the pool's: one thread fewer to wake and wait for.
+    pool = thread_pool(step - 1)
+    others = [pool.submit(kernel, lane0, step, *args) for lane0 in range(1, step)]
+    try:
+        kernel(0, step, *args)
+    finally:
+        for f in others:  # (all of them, even if one raised: none writes after this returns)
+            f.exception()
+    for f in others:
+        f.result()
 
 
 def _shader_threads(chunks, program):
