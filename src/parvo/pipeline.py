@@ -552,9 +552,9 @@ def thread_pool(threads):
 
 
 def in_lanes(kernel, *args, threads=None):
-    """kernel(lane0, step, *args) for lane0 = 0 .. step - 1 at once, each on a thread of the
-    pool (or kernel(0, 1, *args) on this one): for a kernel that releases the GIL and deals
-    its work to lanes. ``step``: ``threads``, else :func:`pool_threads`. A pool of Python
+    """kernel(lane0, step, *args) for lane0 = 0 .. step - 1 at once, lane 0 on this thread and
+    each other on a thread of the pool (or kernel(0, 1, *args) on this one): for a kernel
+    that releases the GIL and deals its work to lanes. ``step``: ``threads``, else :func:`pool_threads`. A pool of Python
     threads rather than a parallel loop, whose body Numba compiles far more slowly."""
     step = pool_threads() if threads is None else threads
     if step == 1:
