@@ -24,9 +24,14 @@ def index_range(idx, out):
 @njit(cache=True, nogil=True)
 def _pack(lane0, step, dst, src, start):
     i0, i1 = lane_span(lane0, step, src.shape[0])
+    k = np.uint64(src.shape[1])
+    at = np.uint64(start)
     for i in range(i0, i1):
-        for j in range(src.shape[1]):
-            dst[i, start + j] = src[i, j]
+        # Row by row, unsigned: stores the compiler knows to be consecutive (with signed 2D
+        # indices it vectorizes over i with scatters, slow on every processor).
+        drow, srow = dst[i], src[i]
+        for j in range(k):
+            drow[at + j] = srow[j]
 
 
 def pack_columns(dst, src, start):
