@@ -457,6 +457,68 @@ def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():
         assert got2.tobytes() == general2.tobytes()
 
 
+def test_sampling_and_packing_a_quad_in_one_pass_is_the_two_steps():
+    # sample_pack_repeat(2) keep a quad's coordinates and samples in registers from the load
+    # of its coordinates to the packed stores: the bits of the steps one after the other
+    # (clamped coordinates, the repeat filter, the packing), for every coverage mask, with
+    # coordinates far outside [0, 1], past the clamp, and not finite.
+    from numba import njit
+
+    from parvo._kernels import sampling, simd
+
+    @njit
+    def fused(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at, two):
+        if two:
+            simd.sample_pack_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k,
+                                     bits, out, at)
+        else:
+            simd.sample_pack_repeat(data, off, w, h, weight, uv, k, bits, out, at)
+
+    @njit
+    def steps(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at, two, st,
+              use, acc):
+        sampling._load_quad(uv[k:k + 1], bits, 0, st, use)
+        for m in range(4):
+            for c in range(4):
+                acc[m, c] = 0.0
+            if use[m]:
+                if np.isfinite(st[m, 0]) and np.isfinite(st[m, 1]):
+                    st[m, 0] = sampling._finite_coord(st[m, 0])
+                    st[m, 1] = sampling._finite_coord(st[m, 1])
+                else:
+                    use[m] = False
+        if two:
+            simd.blend_quad_repeat2(acc, data, off, w, h, weight, off2, w2, h2, weight2, st,
+                                    use)
+        else:
+            simd.blend_quad_repeat(acc, data, off, w, h, weight, st, use)
+        simd.pack_channels(acc, bits, out, at)
+
+    rng = np.random.default_rng(12)
+    specials = np.array([np.nan, np.inf, -np.inf, 3e12, -3e12, 1e30], np.float32)
+    for trial in range(400):
+        w, h = (int(v) for v in 2 ** rng.integers(0, 7, 2))
+        w2, h2 = max(w // 2, 1), max(h // 2, 1)
+        off = int(rng.integers(0, 5))
+        off2 = off + w * h
+        data = rng.random((off2 + w2 * h2, 4)).astype(np.float32)
+        uv = (rng.uniform(-3, 3, (3, 4, 2)) * 10.0 ** rng.uniform(-3, 3)).astype(np.float32)
+        if trial % 3 == 0:
+            uv[1].flat[rng.integers(0, 8, 2)] = rng.choice(specials, 2)
+        bits, at, two = trial % 16, int(rng.integers(0, 5)), trial % 2 == 1
+        weight = float(rng.choice([1.0, rng.random()]))
+        args = (data, off, w, h, 1.0 - weight if two else weight, off2, w2, h2, weight, uv, 1,
+                bits)
+        got, want, plain = (np.full((4, 12), -7.0, np.float32) for _ in range(3))
+        fused(*args, got, at, two)
+        steps(*args, want, at, two, np.empty((4, 2)), np.empty(4, np.bool_), np.empty((4, 4)))
+        definition = simd.sample_pack_repeat2 if two else simd.sample_pack_repeat
+        definition(*(args[:5] + args[5:] if two else args[:5] + args[9:]), plain, at)
+        assert got.tobytes() == want.tobytes() == plain.tobytes(), trial
+        n = bin(bits).count("1")
+        assert (got[:, :at] == -7).all() and (got[:, at + n:] == -7).all()
+
+
 @pytest.mark.parametrize("program, case", [
     (programs.phong, "textured, trilinear"),
     (programs.phong, "textured, trilinear, power-of-two sizes"),

@@ -17,13 +17,13 @@ import numpy as np
 
 from . import lane_span, njit
 from ..textures.state import MAX_TEXTURE_LOD_BIAS
-from .simd import (blend_quad_repeat, blend_quad_repeat2, blend_texel, blend_texels,
-                   pack_channels)
+from .simd import (COORD_LIMIT, blend_quad_repeat, blend_quad_repeat2, blend_texel,
+                   blend_texels, pack_channels, sample_pack_repeat, sample_pack_repeat2)
 
 # Texture coordinates are clamped to this magnitude before floor(), so texel indices always
 # fit in int64 (far beyond any texture size; repeat and mirror modes are unaffected at the
 # float32 precision coordinates arrive with).
-_COORD_LIMIT = 2.0 ** 40
+_COORD_LIMIT = COORD_LIMIT
 # Quads are handed to threads in blocks of BLOCK, block b to lane b mod LANES: the costly
 # quads (near a horizon, say) are spread over every thread instead of landing on one.
 BLOCK = 64
@@ -279,10 +279,15 @@ def sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, b
     footprint isotropic), compiled with the vector-lane filters alone."""
     _footprints(0, n, uv, ws_[base], hs_[base], 1.0, lod)
     for k in range(n):
-        _load_quad(uv, bits[k], k, st, use)
-        _quad_lanes_filter(data, offs, ws_, hs_, base, q, codes, params, border, st, use,
-                           lod[0, k], 0.0, acc)
-        pack_channels(acc, bits[k], out, at[k])
+        # (_quad_lanes_filter's steps, the quad's coordinates and samples kept in registers
+        # from the load of uv[k] to the packed stores.)
+        d1, d2, f, _, two = select_levels(_final_lod(lod[0, k], 0.0, params), codes, base, q)
+        if not two:
+            sample_pack_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uv, k, bits[k], out,
+                               at[k])
+        else:
+            sample_pack_repeat2(data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
+                                ws_[d2], hs_[d2], 1.0 * f, uv, k, bits[k], out, at[k])
 
 
 @njit(cache=True, inline="always")

@@ -60,6 +60,42 @@ def blend_quad_repeat2(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, 
     blend_quad_repeat(acc, data, off2, w2, h2, weight2, st, use)
 
 
+# Texture coordinates are clamped to +-COORD_LIMIT before filtering (sampling's limit).
+COORD_LIMIT = 2.0 ** 40
+
+
+def _quad_start(uv, k, bits):
+    """st (4, 2) float64 = uv[k] clamped to +-COORD_LIMIT, use[m] = bit m of bits set and both
+    of fragment m's coordinates finite, acc (4, 4) zeros: a quad's sample before its filter."""
+    st, use, acc = np.zeros((4, 2)), np.zeros(4, np.bool_), np.zeros((4, 4))
+    for m in range(4):
+        s, t = np.float64(uv[k, m, 0]), np.float64(uv[k, m, 1])
+        use[m] = bits >> m & 1 == 1 and np.isfinite(s) and np.isfinite(t)
+        if np.isfinite(s) and np.isfinite(t):
+            st[m, 0] = min(max(s, -COORD_LIMIT), COORD_LIMIT)
+            st[m, 1] = min(max(t, -COORD_LIMIT), COORD_LIMIT)
+        else:
+            st[m, 0], st[m, 1] = s, t
+    return st, use, acc
+
+
+def sample_pack_repeat(data, off, w, h, weight, uv, k, bits, out, at):
+    """Quad k of a row sampled and packed in one pass: its fragments' coordinates uv[k]
+    ((n, 4, 2) float32) clamped to +-COORD_LIMIT, :func:`blend_quad_repeat` of them (from
+    zero; a fragment with a non-finite coordinate gets 0) and :func:`pack_channels` of the
+    samples of the fragments with bit m of ``bits`` set into out[:, at:]."""
+    st, use, acc = _quad_start(uv, k, bits)
+    blend_quad_repeat(acc, data, off, w, h, weight, st, use)
+    pack_channels(acc, bits, out, at)
+
+
+def sample_pack_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at):
+    """:func:`sample_pack_repeat` with the two levels of :func:`blend_quad_repeat2`."""
+    st, use, acc = _quad_start(uv, k, bits)
+    blend_quad_repeat2(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use)
+    pack_channels(acc, bits, out, at)
+
+
 # A quad's four pixels are the lanes: pixel m is (qx + (m & 1), qy + (m >> 1)).
 
 def quad_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw):
@@ -216,29 +252,11 @@ def _blend_texel(typingctx, acc, m, data, k, w):
     return types.void(acc, m, data, k, w), _blend_codegen(1)
 
 
-def _repeat_codegen(context, builder, sig, args):
-    """Code for :func:`blend_quad_repeat` and :func:`blend_quad_repeat2`: args acc, data,
-    (off, w, h, weight) for each level, st, use. Each fragment's texels of the first level,
-    then of the second, are added to its accumulator in turn, as the calls one after the other
-    would."""
-    acc, data, *level_args, st, use = args
-    acc_t, data_t, *level_t, st_t, use_t = sig.args
-    level_args = [level_args[i:i + 4] for i in range(0, len(level_args), 4)]
-    level_t = [level_t[i:i + 4] for i in range(0, len(level_t), 4)]
+def _repeat_texels(context, builder, level_args, level_t, lanes):
+    """The texel rows and weights of the LINEAR repeat filter of each level (off, w, h,
+    weight) at the fragments' s and t (``lanes``, two <4 x double>): [<4 x i64>], [<4 x
+    double>], four of each a level, in the order the blends add them."""
     i64x4 = ir.VectorType(_I64, 4)
-    # The fragments' s and t as two vectors, from the 8 float64 of st.
-    st8 = builder.load(_row(context, builder, st_t, st, ir.Constant(_I64, 0), types.int64,
-                            ir.VectorType(ir.DoubleType(), 8)), align=8)
-    undef8 = ir.Constant(ir.VectorType(ir.DoubleType(), 8), ir.Undefined)
-    lanes = [builder.shuffle_vector(st8, undef8, ir.Constant(
-        ir.VectorType(ir.IntType(32), 4), [c, c + 2, c + 4, c + 6])) for c in (0, 1)]
-    # Lanes not sampled may hold anything (a non-finite coordinate): use 0 there.
-    a = context.make_array(use_t)(context, builder, use)
-    used = builder.load(builder.bitcast(a.data, ir.VectorType(ir.IntType(8), 4)
-                                        .as_pointer()), align=1)
-    used = builder.icmp_unsigned("!=", used, ir.Constant(ir.VectorType(ir.IntType(8), 4),
-                                                         [0] * 4))
-    lanes = [builder.select(used, c, ir.Constant(_D4, [0.0] * 4)) for c in lanes]
     floor = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_D4, [_D4]),
                                            "llvm.floor.v4f64")
     cttz = cgutils.get_or_insert_function(
@@ -275,13 +293,99 @@ def _repeat_codegen(context, builder, sig, args):
         r1 = builder.add(offv, builder.shl(j1, shift))
         texels += [builder.add(r0, i0), builder.add(r0, i1), builder.add(r1, i0),
                    builder.add(r1, i1)]
+    return texels, weights
+
+
+def _levels(args, arg_types):
+    """Split the (off, w, h, weight) of each level out of a flat argument list."""
+    return ([args[i:i + 4] for i in range(0, len(args), 4)],
+            [arg_types[i:i + 4] for i in range(0, len(arg_types), 4)])
+
+
+def _lane_parts(builder, texels, weights, m):
+    """Lane m's texel rows (i64) and splatted weights (<4 x double>)."""
+    lane = ir.Constant(ir.IntType(32), m)
+    return ([builder.extract_element(k, lane) for k in texels],
+            [_splat(builder, builder.extract_element(x, lane), _D4) for x in weights])
+
+
+def _repeat_codegen(context, builder, sig, args):
+    """Code for :func:`blend_quad_repeat` and :func:`blend_quad_repeat2`: args acc, data,
+    (off, w, h, weight) for each level, st, use. Each fragment's texels of the first level,
+    then of the second, are added to its accumulator in turn, as the calls one after the other
+    would."""
+    acc, data, *level_args, st, use = args
+    acc_t, data_t, *level_t, st_t, use_t = sig.args
+    # The fragments' s and t as two vectors, from the 8 float64 of st.
+    st8 = builder.load(_row(context, builder, st_t, st, ir.Constant(_I64, 0), types.int64,
+                            ir.VectorType(ir.DoubleType(), 8)), align=8)
+    lanes = _st_lanes(builder, st8)
+    # Lanes not sampled may hold anything (a non-finite coordinate): use 0 there.
+    a = context.make_array(use_t)(context, builder, use)
+    used = builder.load(builder.bitcast(a.data, ir.VectorType(ir.IntType(8), 4)
+                                        .as_pointer()), align=1)
+    used = builder.icmp_unsigned("!=", used, ir.Constant(ir.VectorType(ir.IntType(8), 4),
+                                                         [0] * 4))
+    lanes = [builder.select(used, c, ir.Constant(_D4, [0.0] * 4)) for c in lanes]
+    texels, weights = _repeat_texels(context, builder, *_levels(level_args, level_t), lanes)
     for m in range(4):
-        lane = ir.Constant(ir.IntType(32), m)
-        with builder.if_then(builder.extract_element(used, lane)):
-            ks = [builder.extract_element(k, lane) for k in texels]
-            ws = [_splat(builder, builder.extract_element(x, lane), _D4) for x in weights]
+        with builder.if_then(builder.extract_element(used, ir.Constant(ir.IntType(32), m))):
+            ks, ws = _lane_parts(builder, texels, weights, m)
             _blend(context, builder, acc_t, acc, ir.Constant(_I64, m), types.int64, data_t,
                    data, ks, ws)
+    return context.get_dummy_value()
+
+
+def _st_lanes(builder, st8):
+    """s and t of the four fragments as two <4 x double>, from (s0, t0, s1, t1, ...)."""
+    undef8 = ir.Constant(st8.type, ir.Undefined)
+    return [builder.shuffle_vector(st8, undef8, ir.Constant(
+        ir.VectorType(ir.IntType(32), 4), [c, c + 2, c + 4, c + 6])) for c in (0, 1)]
+
+
+def _sample_pack_codegen(context, builder, sig, args):
+    """Code for :func:`sample_pack_repeat` and :func:`sample_pack_repeat2`: args data,
+    (off, w, h, weight) for each level, uv, k, bits, out, at. The quad's coordinates, their
+    clamping and the four samples stay in registers, from the load of uv[k] to the packed
+    stores."""
+    data, *level_args, uv, k, bits, out, at = args
+    data_t, *level_t, uv_t, k_t, bits_t, out_t, at_t = sig.args
+    d8 = ir.VectorType(ir.DoubleType(), 8)
+    a = context.make_array(uv_t)(context, builder, uv)
+    zero = ir.Constant(_I64, 0)
+    ptr = cgutils.get_item_pointer(context, builder, uv_t, a,
+                                   [context.cast(builder, k, k_t, types.int64), zero, zero])
+    st8 = builder.fpext(builder.load(builder.bitcast(
+        ptr, ir.VectorType(ir.FloatType(), 8).as_pointer()), align=4), d8)
+    # Finite where x - x is 0 (NaN for a NaN or an infinity).
+    finite = builder.fcmp_ordered("==", builder.fsub(st8, st8), ir.Constant(d8, [0.0] * 8))
+    undef8 = ir.Constant(finite.type, ir.Undefined)
+    fin = [builder.shuffle_vector(finite, undef8, ir.Constant(
+        ir.VectorType(ir.IntType(32), 4), [c, c + 2, c + 4, c + 6])) for c in (0, 1)]
+    covered = _mask4(context, builder, bits, bits_t)
+    used = builder.and_(covered, builder.and_(fin[0], fin[1]))
+    lo, hi = ir.Constant(_D4, [-COORD_LIMIT] * 4), ir.Constant(_D4, [COORD_LIMIT] * 4)
+    zero4 = ir.Constant(_D4, [0.0] * 4)
+    lanes = []
+    for c in _st_lanes(builder, st8):
+        # min(max(c, -limit), limit), as sampling's _finite_coord; 0 where not sampled.
+        c = builder.select(builder.fcmp_ordered(">", c, lo), c, lo)
+        c = builder.select(builder.fcmp_ordered("<", c, hi), c, hi)
+        lanes.append(builder.select(used, c, zero4))
+    texels, weights = _repeat_texels(context, builder, *_levels(level_args, level_t), lanes)
+    rows = []
+    for m in range(4):
+        sample = cgutils.alloca_once_value(builder, zero4)
+        with builder.if_then(builder.extract_element(used, ir.Constant(ir.IntType(32), m))):
+            ks, ws = _lane_parts(builder, texels, weights, m)
+            o = zero4
+            for kk, w in zip(ks, ws):
+                texel = _row(context, builder, data_t, data, kk, types.int64, _F4)
+                o = builder.fadd(o, builder.fmul(w, builder.fpext(builder.load(texel, align=4),
+                                                                  _D4)))
+            builder.store(o, sample)
+        rows.append(builder.fptrunc(builder.load(sample), _F4))
+    _pack_rows(context, builder, rows, covered, out_t, out, at, at_t)
     return context.get_dummy_value()
 
 
@@ -305,6 +409,28 @@ def _blend_quad_repeat2(typingctx, acc, data, off, w, h, weight, off2, w2, h2, w
         return None
     sig = types.void(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use)
     return sig, _repeat_codegen
+
+
+def _sample_pack_arrays(data, uv, out):
+    return (_c2d(data, types.float32) and _c2d(out, types.float32)
+            and isinstance(uv, types.Array) and uv.dtype == types.float32 and uv.ndim == 3
+            and uv.layout == "C")
+
+
+@intrinsic
+def _sample_pack_repeat(typingctx, data, off, w, h, weight, uv, k, bits, out, at):
+    if not _sample_pack_arrays(data, uv, out):
+        return None
+    return types.void(data, off, w, h, weight, uv, k, bits, out, at), _sample_pack_codegen
+
+
+@intrinsic
+def _sample_pack_repeat2(typingctx, data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits,
+                         out, at):
+    if not _sample_pack_arrays(data, uv, out):
+        return None
+    sig = types.void(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at)
+    return sig, _sample_pack_codegen
 
 
 @intrinsic
@@ -493,6 +619,22 @@ def _quad_smooth_packed(typingctx, pw, a0, a1, a2, out, row, at, bits):
     return sig, codegen
 
 
+def _pack_rows(context, builder, rows, mask, out_t, out, at, at_t):
+    """out[c, at:] = channel c of the pixels' rows (four <4 x float>, pixel m's channels)
+    where ``mask`` is set, in pixel order, for the four channels c."""
+    i32 = ir.IntType(32)
+    lo = builder.shuffle_vector(rows[0], rows[1], ir.Constant(ir.VectorType(i32, 8),
+                                                              list(range(8))))
+    hi = builder.shuffle_vector(rows[2], rows[3], ir.Constant(ir.VectorType(i32, 8),
+                                                              list(range(8))))
+    for c in range(4):
+        # Channel c of the four pixels: elements c, 4 + c of lo and of hi.
+        column = builder.shuffle_vector(lo, hi, ir.Constant(ir.VectorType(i32, 4),
+                                                            [c, 4 + c, 8 + c, 12 + c]))
+        dst = _at(context, builder, out_t, out, ir.Constant(_I64, c), types.int64, at, at_t)
+        _compress(context, builder, column, dst, mask)
+
+
 @intrinsic
 def _pack_channels(typingctx, acc, bits, out, at):
     if not (_c2d(acc, types.float64) and _c2d(out, types.float32)):
@@ -504,19 +646,8 @@ def _pack_channels(typingctx, acc, bits, out, at):
         rows = [builder.fptrunc(builder.load(_row(context, builder, t[0], args[0],
                                                   ir.Constant(_I64, m), types.int64, _D4),
                                              align=8), _F4) for m in range(4)]
-        i32 = ir.IntType(32)
-        lo = builder.shuffle_vector(rows[0], rows[1], ir.Constant(ir.VectorType(i32, 8),
-                                                                  list(range(8))))
-        hi = builder.shuffle_vector(rows[2], rows[3], ir.Constant(ir.VectorType(i32, 8),
-                                                                  list(range(8))))
-        mask = _mask4(context, builder, args[1], t[1])
-        for c in range(4):
-            # Channel c of the four pixels: elements c, 4 + c of lo and of hi.
-            column = builder.shuffle_vector(lo, hi, ir.Constant(ir.VectorType(i32, 4),
-                                                                [c, 4 + c, 8 + c, 12 + c]))
-            dst = _at(context, builder, t[2], args[2], ir.Constant(_I64, c), types.int64,
-                      args[3], t[3])
-            _compress(context, builder, column, dst, mask)
+        _pack_rows(context, builder, rows, _mask4(context, builder, args[1], t[1]), t[2],
+                   args[2], args[3], t[3])
         return context.get_dummy_value()
 
     return sig, codegen
@@ -573,6 +704,24 @@ def _blend_quad_repeat_overload(acc, data, off, w, h, weight, st, use):
 def _blend_quad_repeat2_overload(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use):
     def impl(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use):
         _blend_quad_repeat2(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use)
+
+    return impl
+
+
+@overload(sample_pack_repeat, inline="always")
+def _sample_pack_repeat_overload(data, off, w, h, weight, uv, k, bits, out, at):
+    def impl(data, off, w, h, weight, uv, k, bits, out, at):
+        _sample_pack_repeat(data, off, w, h, weight, uv, k, bits, out, at)
+
+    return impl
+
+
+@overload(sample_pack_repeat2, inline="always")
+def _sample_pack_repeat2_overload(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits,
+                                  out, at):
+    def impl(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at):
+        _sample_pack_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out,
+                             at)
 
     return impl
 
