@@ -276,11 +276,11 @@ def sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n,
 def sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
                                  bits, at, lod, st, use, acc, out):
     """:func:`sample_quads_packed` for a sampler that :func:`filters_in_lanes` accepts (every
-    footprint isotropic), compiled with the vector-lane filters alone."""
+    footprint isotropic), compiled with the vector-lane filters alone: each quad's steps of
+    :func:`_quad_lanes_filter` and its packing in one pass (:func:`simd.sample_pack_repeat`),
+    its coordinates and samples kept in registers (``st``, ``use``, ``acc`` are not used)."""
     _footprints(0, n, uv, ws_[base], hs_[base], 1.0, lod)
     for k in range(n):
-        # (_quad_lanes_filter's steps, the quad's coordinates and samples kept in registers
-        # from the load of uv[k] to the packed stores.)
         d1, d2, f, _, two = select_levels(_final_lod(lod[0, k], 0.0, params), codes, base, q)
         if not two:
             sample_pack_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uv, k, bits[k], out,
