@@ -457,6 +457,29 @@ def test_repeat_filter_in_vector_lanes_is_the_scalar_filter():
         assert got2.tobytes() == general2.tobytes()
 
 
+def test_interleaved_pairs_of_a_quad_are_the_scalar_definition():
+    # quad_smooth_pairs: a quad's two texture coordinates, pixel by pixel, into (n, 4, 2).
+    from numba import njit
+
+    from parvo._kernels import simd
+
+    @njit
+    def pairs(pw, a, b, out, k):
+        simd.quad_smooth_pairs(pw, a[0], a[1], a[2], b[0], b[1], b[2], out, k)
+
+    rng = np.random.default_rng(13)
+    for _ in range(20):
+        pw = rng.normal(size=(3, 4))
+        a, b = (rng.normal(size=3).astype(np.float32) for _ in range(2))
+        got, want = np.full((3, 4, 2), -7.0, np.float32), np.full((3, 4, 2), -7.0, np.float32)
+        pairs(pw, a, b, got, 1)
+        simd.quad_smooth_pairs(pw, *a, *b, want, 1)
+        assert got.tobytes() == want.tobytes()
+        assert got[1, :, 1].tolist() == [np.float32(pw[0, m] * b[0] + pw[1, m] * b[1]
+                                                    + pw[2, m] * b[2]) for m in range(4)]
+        assert (got[[0, 2]] == -7).all()
+
+
 def test_sampling_and_packing_a_quad_in_one_pass_is_the_two_steps():
     # sample_pack_repeat(2) keep a quad's coordinates and samples in registers from the load
     # of its coordinates to the packed stores: the bits of the steps one after the other

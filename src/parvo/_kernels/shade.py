@@ -22,7 +22,8 @@ from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01, fill_row
 from .raster import TILE, block_ids, quad_mask
 from .sampling import filters_in_lanes, sample_quads_packed, sample_quads_packed_in_lanes
-from .simd import pack_pixels, quad_smooth, quad_smooth_packed, quad_weights
+from .simd import (pack_pixels, quad_smooth, quad_smooth_packed, quad_smooth_pairs,
+                   quad_weights)
 
 # Bands of BAND rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets
 # work from the whole height of the image (the costly rows are rarely spread evenly), while a
@@ -96,7 +97,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
     ids = np.empty(4, np.int64)
     st = np.empty((4, 2))
     pw = np.empty((3, 4))
-    Q = np.empty((5, 4), np.float32)  # a quad's uv (rows 0-1), faceted position (2-4)
+    Q = np.empty((3, 4), np.float32)  # a faceted quad's positions
     use = np.empty(4, np.bool_)
     acc = np.empty((4, 4))
     P = np.empty((3, cap), np.float32)
@@ -254,10 +255,8 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
                 if textured:
                     # The texture coordinates of all four pixels (for the footprint), sampled
                     # with the row's other textured quads.
-                    for c in range(2):
-                        quad_smooth(pw, var[v0, cu + c], var[v1, cu + c], var[v2, cu + c], Q, c)
-                    for m in range(4):
-                        UV[nb, m, 0], UV[nb, m, 1] = Q[0, m], Q[1, m]
+                    quad_smooth_pairs(pw, var[v0, cu], var[v1, cu], var[v2, cu],
+                                      var[v0, cu + 1], var[v1, cu + 1], var[v2, cu + 1], UV, nb)
                     QB[nb], QA[nb] = bits, count
                     nb += 1
                 # The covered fragments' varyings, packed into the row's buffers in pixel
@@ -266,7 +265,7 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
                 if faceted:
                     for c in range(3):
                         quad_smooth(pw, var[v0, cp + c], var[v1, cp + c], var[v2, cp + c], Q,
-                                    2 + c)
+                                    c)
                 elif program == PHONG or program == TOON or program == GOOCH:
                     for c in range(3):
                         quad_smooth_packed(pw, var[v0, cp + c], var[v1, cp + c],
@@ -307,12 +306,12 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
                         # n = dFdx(p) x dFdy(p) (fine), as np.cross computes it.
                         r0, r1 = (0, 1) if m < 2 else (2, 3)
                         c0, c1 = (0, 2) if (m & 1) == 0 else (1, 3)
-                        ax, ay, az = (Q[2, r1] - Q[2, r0], Q[3, r1] - Q[3, r0],
-                                      Q[4, r1] - Q[4, r0])
-                        bx_, by_, bz = (Q[2, c1] - Q[2, c0], Q[3, c1] - Q[3, c0],
-                                        Q[4, c1] - Q[4, c0])
+                        ax, ay, az = (Q[0, r1] - Q[0, r0], Q[1, r1] - Q[1, r0],
+                                      Q[2, r1] - Q[2, r0])
+                        bx_, by_, bz = (Q[0, c1] - Q[0, c0], Q[1, c1] - Q[1, c0],
+                                        Q[2, c1] - Q[2, c0])
                         for c in range(3):
-                            P[c, j] = Q[2 + c, m]
+                            P[c, j] = Q[c, m]
                         Nn[0, j] = ay * bz - az * by_
                         Nn[1, j] = az * bx_ - ax * bz
                         Nn[2, j] = ax * by_ - ay * bx_

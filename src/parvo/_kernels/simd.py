@@ -138,6 +138,14 @@ def quad_smooth(pw, a0, a1, a2, out, row):
         out[row, m] = np.float32(pw[0, m] * a0 + pw[1, m] * a1 + pw[2, m] * a2)
 
 
+def quad_smooth_pairs(pw, a0, a1, a2, b0, b1, b2, out, k):
+    """out[k, m] = (:func:`quad_smooth` of a, of b) at the four pixels m: two varyings (a
+    quad's texture coordinates) interleaved pixel by pixel into out (n, 4, 2) float32."""
+    for m in range(4):
+        out[k, m, 0] = np.float32(pw[0, m] * a0 + pw[1, m] * a1 + pw[2, m] * a2)
+        out[k, m, 1] = np.float32(pw[0, m] * b0 + pw[1, m] * b1 + pw[2, m] * b2)
+
+
 def quad_smooth_to(pw, a0, a1, a2, out, o, step):
     """out[o + m step] = float32(pw[0, m] a0 + pw[1, m] a1 + pw[2, m] a2) for the four pixels
     m: :func:`quad_smooth` into every step-th element of a 1D float32 ``out``."""
@@ -529,6 +537,30 @@ def _quad_smooth(typingctx, pw, a0, a1, a2, out, row):
 
 
 @intrinsic
+def _quad_smooth_pairs(typingctx, pw, a0, a1, a2, b0, b1, b2, out, k):
+    if not (_c2d(pw, types.float64) and isinstance(out, types.Array)
+            and out.dtype == types.float32 and out.ndim == 3 and out.layout == "C"):
+        return None
+    sig = types.void(pw, a0, a1, a2, b0, b1, b2, out, k)
+
+    def codegen(context, builder, sig, args):
+        t = sig.args
+        a = _smooth(context, builder, types.void(*t[:4]), args[:4])
+        b = _smooth(context, builder, types.void(t[0], *t[4:7]), [args[0], *args[4:7]])
+        pairs = builder.shuffle_vector(a, b, ir.Constant(ir.VectorType(ir.IntType(32), 8),
+                                                         [0, 4, 1, 5, 2, 6, 3, 7]))
+        ary = context.make_array(t[7])(context, builder, args[7])
+        zero = ir.Constant(_I64, 0)
+        ptr = cgutils.get_item_pointer(context, builder, t[7], ary,
+                                       [context.cast(builder, args[8], t[8], types.int64),
+                                        zero, zero])
+        builder.store(pairs, builder.bitcast(ptr, pairs.type.as_pointer()), align=4)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
 def _quad_smooth_to(typingctx, pw, a0, a1, a2, out, o, step):
     if not (_c2d(pw, types.float64) and isinstance(out, types.Array)
             and out.dtype == types.float32 and out.ndim == 1 and out.layout == "C"):
@@ -722,6 +754,14 @@ def _sample_pack_repeat2_overload(data, off, w, h, weight, off2, w2, h2, weight2
     def impl(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at):
         _sample_pack_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out,
                              at)
+
+    return impl
+
+
+@overload(quad_smooth_pairs, inline="always")
+def _quad_smooth_pairs_overload(pw, a0, a1, a2, b0, b1, b2, out, k):
+    def impl(pw, a0, a1, a2, b0, b1, b2, out, k):
+        _quad_smooth_pairs(pw, a0, a1, a2, b0, b1, b2, out, k)
 
     return impl
 
