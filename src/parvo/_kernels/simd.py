@@ -365,17 +365,15 @@ def _sample_pack_codegen(context, builder, sig, args):
                                    [context.cast(builder, k, k_t, types.int64), zero, zero])
     st8 = builder.fpext(builder.load(builder.bitcast(
         ptr, ir.VectorType(ir.FloatType(), 8).as_pointer()), align=4), d8)
+    zero4 = ir.Constant(_D4, [0.0] * 4)
+    s4, t4 = _st_lanes(builder, st8)
     # Finite where x - x is 0 (NaN for a NaN or an infinity).
-    finite = builder.fcmp_ordered("==", builder.fsub(st8, st8), ir.Constant(d8, [0.0] * 8))
-    undef8 = ir.Constant(finite.type, ir.Undefined)
-    fin = [builder.shuffle_vector(finite, undef8, ir.Constant(
-        ir.VectorType(ir.IntType(32), 4), [c, c + 2, c + 4, c + 6])) for c in (0, 1)]
+    fin = [builder.fcmp_ordered("==", builder.fsub(c, c), zero4) for c in (s4, t4)]
     covered = _mask4(context, builder, bits, bits_t)
     used = builder.and_(covered, builder.and_(fin[0], fin[1]))
     lo, hi = ir.Constant(_D4, [-COORD_LIMIT] * 4), ir.Constant(_D4, [COORD_LIMIT] * 4)
-    zero4 = ir.Constant(_D4, [0.0] * 4)
     lanes = []
-    for c in _st_lanes(builder, st8):
+    for c in (s4, t4):
         # min(max(c, -limit), limit), as sampling's _finite_coord; 0 where not sampled.
         c = builder.select(builder.fcmp_ordered(">", c, lo), c, lo)
         c = builder.select(builder.fcmp_ordered("<", c, hi), c, hi)
