@@ -8,6 +8,7 @@ import numpy as np
 
 from . import njit
 from .raster import depth_passes
+from .simd import store_rgba
 
 
 @njit(cache=True, inline="always")
@@ -192,9 +193,8 @@ def fill_color(lane0, step, color, value):
 
 @njit(cache=True, inline="always")
 def fill_row(color, y, value):
-    """color[y, x] = value (4,) along row y, as one flat loop over the row."""
+    """color[y, x] = value (4,) along row y, one vector store a pixel (the compiler leaves four
+    scalar stores a pixel otherwise)."""
     r, g, b, a = value[0], value[1], value[2], value[3]
-    row = color[y].ravel()
-    for x in range(np.uint64(color.shape[1])):  # unsigned: no wraparound checks
-        i = np.uint64(4) * x
-        row[i], row[i + 1], row[i + 2], row[i + 3] = r, g, b, a
+    for x in range(color.shape[1]):
+        store_rgba(color, y, x, r, g, b, a)

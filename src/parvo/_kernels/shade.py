@@ -23,7 +23,7 @@ from .ops import _clamp01, fill_row
 from .raster import TILE, block_ids, quad_mask
 from .sampling import filters_in_lanes, sample_quads_packed, sample_quads_packed_in_lanes
 from .simd import (pack_pixels, quad_smooth, quad_smooth_packed, quad_smooth_pairs,
-                   quad_weights)
+                   quad_weights, store_rgba)
 
 # Bands of BAND rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets
 # work from the whole height of the image (the costly rows are rarely spread evenly), while a
@@ -196,9 +196,7 @@ def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind
     # ... then to the pixels.
     if cmask[0] and cmask[1] and cmask[2] and cmask[3]:
         for i in range(count):
-            x, y = XY[0, i], XY[1, i]
-            color[y, x, 0], color[y, x, 1] = D[0, i], D[1, i]
-            color[y, x, 2], color[y, x, 3] = D[2, i], B[3, i]
+            store_rgba(color, XY[1, i], XY[0, i], D[0, i], D[1, i], D[2, i], B[3, i])
     else:
         for i in range(count):
             x, y = XY[0, i], XY[1, i]

@@ -559,6 +559,30 @@ def _quad_smooth_pairs(typingctx, pw, a0, a1, a2, b0, b1, b2, out, k):
 
 
 @intrinsic
+def _store_rgba(typingctx, color, y, x, r, g, b, a):
+    if not (isinstance(color, types.Array) and color.dtype == types.float32
+            and color.ndim == 3 and color.layout == "C"):
+        return None
+    sig = types.void(color, y, x, r, g, b, a)
+
+    def codegen(context, builder, sig, args):
+        t = sig.args
+        ary = context.make_array(t[0])(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, t[0], ary,
+                                       [context.cast(builder, args[1], t[1], types.int64),
+                                        context.cast(builder, args[2], t[2], types.int64),
+                                        ir.Constant(_I64, 0)])
+        v = ir.Constant(_F4, ir.Undefined)
+        for c in range(4):
+            v = builder.insert_element(v, context.cast(builder, args[3 + c], t[3 + c],
+                                                       types.float32), ir.Constant(_I64, c))
+        builder.store(v, builder.bitcast(ptr, _F4.as_pointer()), align=4)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
 def _quad_smooth_to(typingctx, pw, a0, a1, a2, out, o, step):
     if not (_c2d(pw, types.float64) and isinstance(out, types.Array)
             and out.dtype == types.float32 and out.ndim == 1 and out.layout == "C"):
@@ -704,6 +728,12 @@ def _pack_pixels(typingctx, qx, qy, bits, out, at):
     return sig, codegen
 
 
+def store_rgba(color, y, x, r, g, b, a):
+    """color[y, x] = (r, g, b, a): one pixel of an (H, W, 4) float32 buffer, one vector
+    store."""
+    color[y, x, 0], color[y, x, 1], color[y, x, 2], color[y, x, 3] = r, g, b, a
+
+
 # --- Compiled versions of the definitions ---------------------------------------------------
 
 @overload(blend_texels, inline="always")
@@ -760,6 +790,14 @@ def _sample_pack_repeat2_overload(data, off, w, h, weight, off2, w2, h2, weight2
 def _quad_smooth_pairs_overload(pw, a0, a1, a2, b0, b1, b2, out, k):
     def impl(pw, a0, a1, a2, b0, b1, b2, out, k):
         _quad_smooth_pairs(pw, a0, a1, a2, b0, b1, b2, out, k)
+
+    return impl
+
+
+@overload(store_rgba, inline="always")
+def _store_rgba_overload(color, y, x, r, g, b, a):
+    def impl(color, y, x, r, g, b, a):
+        _store_rgba(color, y, x, r, g, b, a)
 
     return impl
 
