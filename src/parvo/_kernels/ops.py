@@ -91,8 +91,8 @@ def write_visible(color, qx, qy, qmask, q0, q1, rgba, old, cmask, clamp):
                         if keep:
                             for c in range(4):
                                 old[f, c] = color[y, x, c]
-                        for c in range(4):
-                            color[y, x, c] = _clamp01(rgba[f, c])
+                        store_rgba(color, y, x, _clamp01(rgba[f, 0]), _clamp01(rgba[f, 1]),
+                                   _clamp01(rgba[f, 2]), _clamp01(rgba[f, 3]))
                         continue
                     for c in range(4):
                         if every or cmask[c]:
