@@ -489,13 +489,14 @@ def test_a_pixel_stored_as_one_vector_is_the_scalar_definition():
     def store(color, y, x, v):
         simd.store_rgba(color, y, x, v[0], v[1], v[2], v[3])
 
-    v = np.array([0.25, -1.5, 3e38, np.nan], np.float32)
-    got, want = np.full((3, 5, 4), -7.0, np.float32), np.full((3, 5, 4), -7.0, np.float32)
-    store(got, 2, 3, v)
-    simd.store_rgba(want, 2, 3, *v)
-    assert got.tobytes() == want.tobytes()
-    assert np.array_equal(got[2, 3], v, equal_nan=True)
-    assert (np.delete(got.reshape(-1, 4), 2 * 5 + 3, axis=0) == -7).all()  # nothing else
+    for dtype in (np.float32, np.float64):
+        v = np.array([0.25, -1.5, 3e38, np.nan], dtype)
+        got, want = np.full((3, 5, 4), -7.0, dtype), np.full((3, 5, 4), -7.0, dtype)
+        store(got, 2, 3, v)
+        simd.store_rgba(want, 2, 3, *v)
+        assert got.tobytes() == want.tobytes()
+        assert np.array_equal(got[2, 3], v, equal_nan=True)
+        assert (np.delete(got.reshape(-1, 4), 2 * 5 + 3, axis=0) == -7).all()  # nothing else
 
 
 def test_sampling_and_packing_a_quad_in_one_pass_is_the_two_steps():

@@ -560,23 +560,26 @@ def _quad_smooth_pairs(typingctx, pw, a0, a1, a2, b0, b1, b2, out, k):
 
 @intrinsic
 def _store_rgba(typingctx, color, y, x, r, g, b, a):
-    if not (isinstance(color, types.Array) and color.dtype == types.float32
+    if not (isinstance(color, types.Array) and color.dtype in (types.float32, types.float64)
             and color.ndim == 3 and color.layout == "C"):
         return None
     sig = types.void(color, y, x, r, g, b, a)
 
     def codegen(context, builder, sig, args):
         t = sig.args
+        dtype = t[0].dtype
+        vector = _F4 if dtype == types.float32 else _D4
         ary = context.make_array(t[0])(context, builder, args[0])
         ptr = cgutils.get_item_pointer(context, builder, t[0], ary,
                                        [context.cast(builder, args[1], t[1], types.int64),
                                         context.cast(builder, args[2], t[2], types.int64),
                                         ir.Constant(_I64, 0)])
-        v = ir.Constant(_F4, ir.Undefined)
+        v = ir.Constant(vector, ir.Undefined)
         for c in range(4):
-            v = builder.insert_element(v, context.cast(builder, args[3 + c], t[3 + c],
-                                                       types.float32), ir.Constant(_I64, c))
-        builder.store(v, builder.bitcast(ptr, _F4.as_pointer()), align=4)
+            v = builder.insert_element(v, context.cast(builder, args[3 + c], t[3 + c], dtype),
+                                       ir.Constant(_I64, c))
+        builder.store(v, builder.bitcast(ptr, vector.as_pointer()),
+                      align=4 if dtype == types.float32 else 8)
         return context.get_dummy_value()
 
     return sig, codegen
@@ -729,8 +732,8 @@ def _pack_pixels(typingctx, qx, qy, bits, out, at):
 
 
 def store_rgba(color, y, x, r, g, b, a):
-    """color[y, x] = (r, g, b, a): one pixel of an (H, W, 4) float32 buffer, one vector
-    store."""
+    """color[y, x] = (r, g, b, a): one pixel of an (H, W, 4) float32 (or float64) buffer, one
+    vector store."""
     color[y, x, 0], color[y, x, 1], color[y, x, 2], color[y, x, 3] = r, g, b, a
 
 
