@@ -561,7 +561,7 @@ def in_lanes(kernel, *args, threads=None):
         kernel(0, 1, *args)
         return
     # Lane 0 on this thread, the others on the pool's: one thread fewer to wake and wait for.
-    pool = thread_pool(step - 1)
+    pool = thread_pool(step)  # (the pool the shader chunks run on)
     others = [pool.submit(kernel, lane0, step, *args) for lane0 in range(1, step)]
     try:
         kernel(0, step, *args)

@@ -40,7 +40,6 @@ def lanes_for(n):
     return 1 if n < SERIAL_BELOW else None
 
 
-
 _CLAIM_LOCK = threading.Lock()
 
 

@@ -20,10 +20,6 @@ from ..textures.state import MAX_TEXTURE_LOD_BIAS
 from .simd import (COORD_LIMIT, blend_quad_repeat, blend_quad_repeat2, blend_texel,
                    blend_texels, pack_channels, sample_pack_repeat, sample_pack_repeat2)
 
-# Texture coordinates are clamped to this magnitude before floor(), so texel indices always
-# fit in int64 (far beyond any texture size; repeat and mirror modes are unaffected at the
-# float32 precision coordinates arrive with).
-_COORD_LIMIT = COORD_LIMIT
 # Quads are handed to threads in blocks of BLOCK, block b to lane b mod LANES: the costly
 # quads (near a horizon, say) are spread over every thread instead of landing on one.
 BLOCK = 64
@@ -357,7 +353,7 @@ def _repeats(linear, ws, wt, w, h):
 
 @njit(cache=True, inline="always")
 def _finite_coord(x):
-    return min(max(x, -_COORD_LIMIT), _COORD_LIMIT)
+    return min(max(x, -COORD_LIMIT), COORD_LIMIT)
 
 
 @njit(cache=True, _nrt=False)

@@ -60,7 +60,9 @@ def blend_quad_repeat2(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, 
     blend_quad_repeat(acc, data, off2, w2, h2, weight2, st, use)
 
 
-# Texture coordinates are clamped to +-COORD_LIMIT before filtering (sampling's limit).
+# Texture coordinates are clamped to this magnitude before floor(), so texel indices always
+# fit in int64 (far beyond any texture size; repeat and mirror modes are unaffected at the
+# float32 precision coordinates arrive with).
 COORD_LIMIT = 2.0 ** 40
 
 
@@ -71,11 +73,9 @@ def _quad_start(uv, k, bits):
     for m in range(4):
         s, t = np.float64(uv[k, m, 0]), np.float64(uv[k, m, 1])
         use[m] = bits >> m & 1 == 1 and np.isfinite(s) and np.isfinite(t)
-        if np.isfinite(s) and np.isfinite(t):
+        if use[m]:
             st[m, 0] = min(max(s, -COORD_LIMIT), COORD_LIMIT)
             st[m, 1] = min(max(t, -COORD_LIMIT), COORD_LIMIT)
-        else:
-            st[m, 0], st[m, 1] = s, t
     return st, use, acc
 
 
@@ -224,11 +224,16 @@ def _blend(context, builder, acc_t, acc, m, m_t, data_t, data, ks, ws):
     """acc[m, :] += w data[k, :] for the (k, w) of ks (int64) and ws (splat <4 x double>) in
     turn, as <4 x double>."""
     row = _row(context, builder, acc_t, acc, m, m_t, _D4)
-    o = builder.load(row, align=8)
+    builder.store(_add_texels(context, builder, builder.load(row, align=8), data_t, data, ks,
+                              ws), row, align=8)
+
+
+def _add_texels(context, builder, o, data_t, data, ks, ws):
+    """o + w data[k, :] for the (k, w) of ks and ws in turn (o, the ws: <4 x double>)."""
     for k, w in zip(ks, ws):
         texel = _row(context, builder, data_t, data, k, types.int64, _F4)
         o = builder.fadd(o, builder.fmul(w, builder.fpext(builder.load(texel, align=4), _D4)))
-    builder.store(o, row, align=8)
+    return o
 
 
 def _blend_codegen(n):
@@ -384,12 +389,7 @@ def _sample_pack_codegen(context, builder, sig, args):
         sample = cgutils.alloca_once_value(builder, zero4)
         with builder.if_then(builder.extract_element(used, ir.Constant(ir.IntType(32), m))):
             ks, ws = _lane_parts(builder, texels, weights, m)
-            o = zero4
-            for kk, w in zip(ks, ws):
-                texel = _row(context, builder, data_t, data, kk, types.int64, _F4)
-                o = builder.fadd(o, builder.fmul(w, builder.fpext(builder.load(texel, align=4),
-                                                                  _D4)))
-            builder.store(o, sample)
+            builder.store(_add_texels(context, builder, zero4, data_t, data, ks, ws), sample)
         rows.append(builder.fptrunc(builder.load(sample), _F4))
     _pack_rows(context, builder, rows, covered, out_t, out, at, at_t)
     return context.get_dummy_value()
