@@ -136,24 +136,37 @@ def _setup_arrays(n):
 
 
 class _Spare:
-    """One set of setup arrays kept per thread, from draw to draw, for the largest draw so
-    far. Fresh memory is costly for big draws: its pages are mapped and zeroed as they are
-    first written (a 1M-triangle draw writes about 80 MB). A draw made while the set is in
-    use (from inside a shader) gets new arrays."""
+    """Sets of setup arrays kept per thread from draw to draw (at most KEPT). Fresh memory is
+    costly for big draws: its pages are mapped and zeroed as they are first written (a
+    1M-triangle draw writes about 80 MB). A draw takes the smallest free set large enough,
+    else a new one in place of a free set too small; a set is in use while its draw's setup
+    lives (a draw whose shading waits, or a draw made from inside a shader, keeps it), and a
+    draw that finds all KEPT sets in use gets arrays of its own."""
 
+    KEPT = 4
     _local = threading.local()
 
     def __init__(self, n):
         self.arrays = _setup_arrays(n)
         self.busy = False
 
+    def capacity(self):
+        return len(self.arrays[-1])
+
     @classmethod
     def take(cls, n):
-        spare = getattr(cls._local, "spare", None)
-        if spare is not None and spare.busy:
-            return None
-        if spare is None or len(spare.arrays[-1]) < n:
-            spare = cls._local.spare = cls(n)
+        kept = cls._local.__dict__.setdefault("kept", [])
+        free = [s for s in kept if not s.busy]
+        fits = [s for s in free if s.capacity() >= n]
+        if fits:
+            spare = min(fits, key=cls.capacity)
+        else:
+            if free:
+                kept.remove(max(free, key=cls.capacity))
+            elif len(kept) >= cls.KEPT:
+                return None
+            spare = cls(n)
+            kept.append(spare)
         spare.busy = True
         return spare
 
