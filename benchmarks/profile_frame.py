@@ -70,14 +70,19 @@ def time_builtin(objects, size, frames):
 
     program = programs.phong
     spent = {}
+    inner = [0.0]  # time in timed steps called from inside the step being timed
 
     def timed(label, f):
+        # A step's own time: the shading that waits for the read-back runs inside it.
         def g(*args, **kwargs):
-            t = time.perf_counter()
+            t, outer = time.perf_counter(), inner[0]
+            inner[0] = 0.0
             try:
                 return f(*args, **kwargs)
             finally:
-                spent[label] = spent.get(label, 0.0) + time.perf_counter() - t
+                took = time.perf_counter() - t
+                spent[label] = spent.get(label, 0.0) + took - inner[0]
+                inner[0] = outer + took
         return g
 
     saved = [(owner, name, getattr(owner, name)) for _, owner, name in STEPS]

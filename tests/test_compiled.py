@@ -57,6 +57,9 @@ def _draw(program, material, lights, size=(70, 53), cull="back", options=None, o
         u = uniforms(view, proj, model, lights, mat, **(options or {}))
         stats.append(parvo.draw(fb, program, mesh.attributes, mesh.indices, u,
                                 depth_test="less", cull_face=cull, color_mask=color_mask))
+        # Counted now, the stage's draw is shaded now, as the NumPy shaders' is (else it
+        # waits, and skips what the next draws cover: tests/test_deferred.py).
+        stats[-1].fragments
     return fb, stats
 
 

@@ -166,8 +166,10 @@ def test_a_draw_after_a_clear_gives_the_same_buffers_as_after_it_was_written(dra
 def test_the_clear_is_written_by_a_compiled_stage_that_writes_every_channel():
     program, mesh, u, state = _scene_draws()[0]
     fb = parvo.Framebuffer(40, 30).clear((0.1, 0.2, 0.3, 0.4), 0.99)
-    parvo.draw(fb, program, mesh.attributes, mesh.indices, u, **state)
-    assert fb._clear_color is None and fb._clear_depth is None  # nothing left to write
+    stats = parvo.draw(fb, program, mesh.attributes, mesh.indices, u, **state)
+    assert fb._clear_depth is None  # written by the depth test, tile by tile
+    stats.fragments  # the stage's shading, which waits, is done
+    assert fb._clear_color is None  # nothing left to write
     assert (fb._color[0, 0] == np.float32([0.1, 0.2, 0.3, 0.4])).all()
 
 

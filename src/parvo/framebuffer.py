@@ -45,6 +45,13 @@ class Framebuffer:
     writes the clear colour over each row of pixels just before the row's fragments, and a
     user shader's draw writes it afterwards where it drew nothing. Reading ``color`` or
     ``depth`` always gives the cleared values; assigning to them writes every pixel.
+
+    The shading of opaque draws by the built-in programs waits, as a tiled GPU's hidden
+    surface removal lets it: each draw's depth test is done at once, into the depth buffer
+    and a visibility buffer the waiting draws share, and its fragments are shaded when the
+    colours are next needed (reading ``color``, ``to_array``, a clear, a draw that cannot
+    wait), each draw's only where it is still the one seen. A fragment that a later draw
+    covers is never shaded; the image is the same.
     """
 
     def __init__(self, width, height):
@@ -54,14 +61,20 @@ class Framebuffer:
         self._depth = np.ones((self.height, self.width), np.float32)
         self._clear_color = None  # (4,) float32: a clear not yet written
         self._clear_depth = None  # float: likewise
+        self._waiting = []  # the shading of draws that wait (defer), in draw order
+        self._vis = None  # (H, W) int32 the waiting draws share
+        self._fresh = None  # (tiles,) uint8: whether a tile of _vis is set for them
+        self._next_id = 0  # the next draw's first id in _vis
 
     @property
     def color(self):
+        self.flush()
         self.write_clear()
         return self._color
 
     @color.setter
     def color(self, value):
+        self.flush()
         self._clear_color = None
         self._color[...] = value
 
@@ -90,8 +103,40 @@ class Framebuffer:
     def take_color_clear(self):
         """The colour buffer and the clear colour (4,) float32 not yet written to it (None if
         there is none), which the caller then writes to every pixel it does not draw."""
+        self.flush()
         value, self._clear_color = self._clear_color, None
         return self._color, value
+
+    def defer_batch(self, tiles, ids):
+        """(vis, base, fresh) for a draw whose shading is to wait (:meth:`defer`), with
+        ``ids`` triangles: the visibility buffer (H, W) int32 of the waiting draws, where the
+        draw's triangle t is base + t, and which of its ``tiles`` tiles are set for them
+        (uint8; ``raster.resolve_visibility`` sets the others)."""
+        if self._next_id + ids >= 2 ** 31 - 1:
+            self.flush()  # int32 ids
+        if not self._waiting:
+            if self._vis is None:
+                self._vis = np.empty((self.height, self.width), np.int32)
+            if self._fresh is None or len(self._fresh) != tiles:
+                self._fresh = np.zeros(tiles, np.uint8)
+            self._fresh.fill(0)
+            self._next_id = 0
+        base = self._next_id
+        self._next_id += ids
+        return self._vis, base, self._fresh
+
+    def defer(self, shade):
+        """Call ``shade()`` (a draw's fragment shading, after its visibility went into the
+        buffer :meth:`defer_batch` gave) when the colours are next needed, after the shading of
+        the draws that wait before it."""
+        self._waiting.append(shade)
+
+    def flush(self):
+        """Shade the draws that wait, in draw order (reading ``color`` does it too)."""
+        while self._waiting:
+            waiting, self._waiting = self._waiting, []
+            for shade in waiting:
+                shade()
 
     def return_color_clear(self, value):
         """Keep the clear colour that :meth:`take_color_clear` gave, unwritten again: reading
@@ -130,6 +175,7 @@ class Framebuffer:
         # Both checked before either changes: a bad value leaves the buffers as they were.
         c = None if color is None else self._check_color(color)
         d = None if depth is None else self._check_depth(depth)
+        self.flush()
         if c is not None:
             self._clear_color = c
         if d is not None:

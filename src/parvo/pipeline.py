@@ -5,7 +5,9 @@
 
 Opaque draws (no blending) resolve visibility first and shade each visible pixel once; if the
 shader discards, or the draw blends, fragments go through the per-fragment operations in
-primitive order instead. Both give GL's result.
+primitive order instead. Both give GL's result. The shading of an opaque draw by a built-in
+program waits until the colours are needed (:meth:`Framebuffer.defer`), so that where later
+draws cover it, it is not shaded at all.
 """
 
 from contextlib import contextmanager
@@ -52,6 +54,21 @@ class DrawStats:
     fragments: int = 0  # covered fragments shaded (helpers not counted)
     discarded: int = 0
     path: str = ""  # "visibility" or "ordered"
+
+    # The framebuffer whose shading of the draw waits (Framebuffer.defer), if it does: reading
+    # quads or fragments shades it first, so they count what was shaded, less what later draws
+    # had covered by then.
+    _waiting = None
+
+    def __getattribute__(self, name):
+        if name in _SHADED:
+            waiting = object.__getattribute__(self, "_waiting")
+            if waiting is not None:
+                waiting.flush()
+        return object.__getattribute__(self, name)
+
+
+_SHADED = frozenset(("quads", "fragments"))
 
 
 def draw(framebuffer, program, attributes, indices=None, uniforms=None, *, depth_test=None,
@@ -124,6 +141,12 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     stage = None
     if state.blend is None and program.compiled is not None:
         stage = program.compiled(u, vout.layout)
+    # A draw with a compiled stage that writes whole pixels waits to be shaded (its pixels
+    # that later draws cover are then never shaded); any other draw first shades those that
+    # wait.
+    defer = stage is not None and all(state.color_mask)
+    if not defer:
+        framebuffer.flush()
     if state.blend is None and _first_draw():
         from ._kernels import ahead
 
@@ -152,6 +175,15 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     if state.blend is None:
         # (A shader's draw puts the depth back if its shader discards.)
         saved_depth = framebuffer.depth_state() if stage is None else None
+        if defer:
+            batch = framebuffer.defer_batch(len(setup.start) - 1, len(setup.IW))
+            vis = resolve_visibility(setup, framebuffer, state, batch)
+            _settle()
+            stats.path = "visibility"
+            stats._waiting = framebuffer
+            framebuffer.defer(partial(_shade_later, stats, stage.frozen(), framebuffer, vis,
+                                      setup, clipped, state, batch[1]))
+            return stats
         vis = resolve_visibility(setup, framebuffer, state)
         _settle()
         if stage is not None:
@@ -303,7 +335,7 @@ def _kernels_before_visibility():
     draw's."""
     from ._kernels import clip, raster
 
-    a, i64, i32, i8, _, f32, f64, b = _types()
+    a, i64, i32, i8, u8, f32, f64, b = _types()
     lanes = (i64, i64)
     return [
         (clip._classify, lanes + (a(f32, 2), f64, f64, a(i64, 2), a(i32, 1), a(i8, 1))),
@@ -321,7 +353,7 @@ def _kernels_before_visibility():
         (raster.resolve_visibility, lanes + (a(i64, 2), a(i64, 2), a(f64, 2), a(i64, 1),
                                              a(i64, 2), a(f64, 2), a(i32, 2), a(i64, 1),
                                              a(i64, 1), i64, a(f32, 2), a(i32, 2), i64, b,
-                                             f64, a(i64, 1))),
+                                             f64, i64, a(u8, 1), a(i64, 1))),
     ]
 
 
@@ -476,6 +508,12 @@ def _chunk_inputs(layout, n, source=np.int64):
 _COVERED = np.array([bin(m).count("1") for m in range(16)], np.int64)
 
 
+def _shade_later(stats, stage, framebuffer, vis, setup, clipped, state, base):
+    """The compiled stage of a draw whose shading waited: its pixels still seen in ``vis``."""
+    stats._waiting = None
+    stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state, base)
+
+
 def _count(stats, quads, kill):
     stats.quads = len(quads)
     stats.fragments = int(_COVERED[quads.mask].sum())
@@ -554,8 +592,9 @@ def thread_pool(threads):
 def in_lanes(kernel, *args, threads=None):
     """kernel(lane0, step, *args) for lane0 = 0 .. step - 1 at once, lane 0 on this thread and
     each other on a thread of the pool (or kernel(0, 1, *args) on this one): for a kernel
-    that releases the GIL and deals its work to lanes. ``step``: ``threads``, else :func:`pool_threads`. A pool of Python
-    threads rather than a parallel loop, whose body Numba compiles far more slowly."""
+    that releases the GIL and deals its work to lanes. ``step``: ``threads``, else
+    :func:`pool_threads`. A pool of Python threads rather than a parallel loop, whose body
+    Numba compiles far more slowly."""
     step = pool_threads() if threads is None else threads
     if step == 1:
         kernel(0, 1, *args)

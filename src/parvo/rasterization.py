@@ -174,20 +174,28 @@ class _Spare:
         self.busy = False
 
 
-def resolve_visibility(setup, framebuffer, state):
+def resolve_visibility(setup, framebuffer, state, batch=None):
     """The winning triangle of each pixel for an opaque draw.
 
     Updates the framebuffer's depth (H, W) float32 in place (when the depth test is on and
     the mask allows; a clear not yet written is written first, tile by tile) and returns
     ``vis`` (H, W) int32: the triangle seen at each pixel, -1 where none.
+
+    With ``batch`` (vis, base, fresh) from :meth:`Framebuffer.defer_batch`, the draw shares
+    that ``vis`` with the draws before it in the batch: triangle t is written as base + t,
+    over theirs where it wins.
     """
     from .pipeline import in_lanes  # (pipeline imports this module)
 
     depth, clear = framebuffer.take_depth_clear()
-    vis = np.empty(depth.shape, np.int32)  # every pixel written by the kernel's tiles
+    if batch is None:
+        vis = np.empty(depth.shape, np.int32)  # every pixel written by the kernel's tiles
+        base, fresh = 0, np.zeros(len(setup.start) - 1, np.uint8)
+    else:
+        vis, base, fresh = batch
     s = setup
     in_lanes(_k.resolve_visibility, s.X, s.Y, s.Z, s.area, s.bias, s.bary, s.bbox, s.start,
-             s.tris, s.ntx, depth, vis, state.depth_func, state.depth_mask, clear,
+             s.tris, s.ntx, depth, vis, state.depth_func, state.depth_mask, clear, base, fresh,
              np.zeros(1, np.int64))
     return vis
 

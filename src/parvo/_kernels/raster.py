@@ -317,16 +317,18 @@ def depth_passes(func, z, stored):
 
 @njit(cache=True, nogil=True, _nrt=False)
 def resolve_visibility(lane0, step, X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth,
-                       vis, depth_func, depth_mask, clear_depth, claims):
+                       vis, depth_func, depth_mask, clear_depth, base, fresh, claims):
     """Opaque draws: the winning triangle of every pixel, in primitive order; tiles lane,
     lane + LANES, ... of lane 0 .. LANES - 1, each lane taken by the next thread free
     (:func:`claim` on ``claims``, (1,) int64 zero; call it from ``step`` threads, lane0 =
     0 .. step - 1; it releases the GIL).
 
     For each covered pixel centre, in primitive order, the depth test (func < 0: disabled,
-    every fragment passes) decides whether the triangle replaces the pixel's winner in ``vis``
-    (H, W) int32, which each tile first sets to -1 (no triangle) where it covers it; ``depth``
-    (H, W) float32 is updated when ``depth_mask``. This is exactly the outcome of GL's
+    every fragment passes) decides whether triangle t replaces the pixel's winner in ``vis``
+    (H, W) int32, as ``base`` + t; ``depth`` (H, W) float32 is updated when ``depth_mask``.
+    A tile whose ``fresh`` (tiles,) uint8 is 0 first sets its pixels of ``vis`` to -1 (no
+    triangle), and its ``fresh`` to 1: the draws of a batch that share ``vis`` clear it once
+    (:meth:`parvo.Framebuffer.defer`). This is exactly the outcome of GL's
     per-fragment operations when nothing blends or discards. Unless ``clear_depth`` is NaN,
     each tile first sets its pixels' depth to it: a clear not yet written (glClear).
     """
@@ -338,12 +340,12 @@ def resolve_visibility(lane0, step, X, Y, Z, area, bias, bary, bbox, start, tris
             break
         for tile in range(lane, ntiles, LANES):
             _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
-                          depth_func, depth_mask, clear_depth)
+                          depth_func, depth_mask, clear_depth, base, fresh)
 
 
 @njit(cache=True, _nrt=False)
 def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis, depth_func,
-                  depth_mask, clear_depth):
+                  depth_mask, clear_depth, base, fresh):
     """resolve_visibility for one tile (no reference counting: it allocates nothing)."""
     tx0 = (tile % ntx) * TILE
     ty0 = (tile // ntx) * TILE
@@ -353,10 +355,13 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
     n = np.uint64(min(TILE, W - tx0))
     clear = not np.isnan(clear_depth)
     z = np.float32(clear_depth)
+    unset = fresh[tile] == 0
+    fresh[tile] = 1
     for y in range(ty0, min(ty0 + TILE, H)):
-        vrow = vis[y]
-        for i in range(n):
-            vrow[np.uint64(tx0) + i] = -1
+        if unset:
+            vrow = vis[y]
+            for i in range(n):
+                vrow[np.uint64(tx0) + i] = -1
         if clear:
             drow = depth[y]
             for i in range(n):
@@ -366,6 +371,7 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
         x0, x1, y0, y1 = _tile_span(bbox, t, tx0, ty0)
         if x0 > x1 or y0 > y1:
             continue
+        tid = np.int32(base + t)
         ax, ay, bx, by, cx, cy = X[t, 0], Y[t, 0], X[t, 1], Y[t, 1], X[t, 2], Y[t, 2]
         px = x0 * ONE + HALF
         py = y0 * ONE + HALF
@@ -400,13 +406,13 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
                     x = np.uint64(x0 + lo) + i
                     z = _depth_at(np.int64(x), dy, o0, l1x, l1y, l2x, l2y, z0, z1, z2)
                     if z < drow[x]:
-                        vrow[x] = t
+                        vrow[x] = tid
                         drow[x] = z
                 continue
             for x in range(x0 + lo, x0 + hi + 1):
                 z = _depth_at(x, dy, o0, l1x, l1y, l2x, l2y, z0, z1, z2)
                 if depth_func < 0 or depth_passes(depth_func, z, drow[x]):
-                    vrow[x] = t
+                    vrow[x] = tid
                     if depth_mask and depth_func >= 0:
                         drow[x] = z
 

@@ -60,18 +60,19 @@ def sampler_tag(sampler):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vid, prov, bary,
-                  front, var, cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes,
-                  tparams, tborder, base_color, specular, emission, ambient, kind, position,
-                  to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
-                  phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
-                  clear, counts, claims):
+def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx, IW, vid, prov,
+                  bary, front, var, cols, flat, textured, tdata, toffs, tws, ths, tlevels,
+                  tcodes, tparams, tborder, base_color, specular, emission, ambient, kind,
+                  position, to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent,
+                  shininess, phong_model, local_viewer, two_sided, bands, threshold, gooch,
+                  color, cmask, clear, counts, claims):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
     ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
     would; ``kernel`` is :func:`kernel_tag` of the program, ``sampler`` :func:`sampler_tag` of
     its texture. ``start``, ``ntx``: the draw's tile bins (``TriangleSetup.start``, tiles
-    across); tiles that no triangle touches are skipped.
+    across); tiles that no triangle touches are skipped. The draw's triangle t is ``first`` + t
+    in ``vis``; other values there are other draws' pixels (or -1, none) and are left alone.
 
     ``cols`` (7,) column starts in ``var``: eye_position, eye_normal, uv, diffuse_light,
     specular_light, back_diffuse_light, back_specular_light (those the program does not read
@@ -125,9 +126,9 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, start, ntx, IW, vi
             for by in range(band * BAND, min(nby, (band + 1) * BAND)):
                 if len(clear):
                     _clear_row(by, clear, color)
-                q, count = _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov,
-                                       bary, front, var, cols, flat, textured, tdata, toffs,
-                                       tws, ths, tlevels, tcodes, tparams, tborder,
+                q, count = _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid,
+                                       prov, bary, front, var, cols, flat, textured, tdata,
+                                       toffs, tws, ths, tlevels, tcodes, tparams, tborder,
                                        base_color, two_sided, ids, st, pw, Q, use, acc, P,
                                        Nn, B, SG, XY, D, S, UV, QB, QA, LOD)
                 nq += q
@@ -208,8 +209,8 @@ def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, front, var, cols,
-                flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
+def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bary, front, var,
+                cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
                 base_color, two_sided, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S, UV, QB,
                 QA, LOD):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
@@ -221,6 +222,7 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
     """
     H, W = vis.shape
     nbx = (W + 1) // 2
+    ntri = IW.shape[0]
     cp, cn, cu = cols[0], cols[1], cols[2]
     base, q = tlevels[0], tlevels[1]
     faceted = program == FACETED
@@ -235,6 +237,10 @@ def _gather_row(program, sampler, by, vis, start, ntx, IW, vid, prov, bary, fron
         for bx in range(tx * (TILE // 2), min(nbx, (tx + 1) * (TILE // 2))):
             qx = 2 * bx
             block_ids(vis, qx, qy, ids)
+            for k in range(4):
+                # The draw's own triangles; other draws' pixels as none.
+                t = ids[k] - first
+                ids[k] = t if 0 <= t < ntri else -1
             # One triangle over the whole block (the usual case inside a surface), or none.
             whole = ids[0] == ids[1] and ids[0] == ids[2] and ids[0] == ids[3]
             if whole and ids[0] < 0:

@@ -37,6 +37,7 @@ _NO_TEXTURE = (np.zeros((1, 4), np.float32), np.zeros(1, np.int64), np.ones(1, n
                np.ones(1, np.int64), np.zeros(2, np.int64), np.zeros(4, np.int64),
                np.zeros(4, np.float64), np.zeros(4, np.float64))
 _NO_CLEAR = np.zeros(0, np.float32)  # shade_visible's clear colour when there is none
+_COPIED = 1 << 20  # bytes: the largest array of a stage that _Stage.frozen copies
 # The sampler tags (shade.sampler_tag) of the stages this process has shaded with. A draw
 # without a texture reads no texel, so either tag gives it the same pixels: it takes the
 # general filters' tag where a textured draw has needed it and no draw the vector-lane tag,
@@ -114,11 +115,12 @@ def _untextured_tag():
 
 
 # The types of what a draw gives the stage besides the uniforms' arrays, for compiling it
-# before they exist: the visibility buffer; TriangleSetup's start, ntx, IW, vid, prov, bary
-# and front; the clipped varyings; then the colour buffer, the colour mask, the clear colour,
-# the counts and the lanes' claim counter (a test checks them against a draw's).
-_DRAW_TYPES = (types.Array(types.int32, 2, "C"), types.Array(types.int64, 1, "C"), types.int64,
-               types.Array(types.float64, 2, "C"), types.Array(types.int64, 2, "C"),
+# before they exist: the visibility buffer and the draw's first id in it; TriangleSetup's
+# start, ntx, IW, vid, prov, bary and front; the clipped varyings; then the colour buffer, the
+# colour mask, the clear colour, the counts and the lanes' claim counter (a test checks them
+# against a draw's).
+_DRAW_TYPES = (types.Array(types.int32, 2, "C"), types.int64, types.Array(types.int64, 1, "C"),
+               types.int64, types.Array(types.float64, 2, "C"), types.Array(types.int64, 2, "C"),
                types.Array(types.int64, 1, "C"), types.Array(types.float64, 2, "C"),
                types.Array(types.bool_, 1, "C"), types.Array(types.float32, 2, "C"))
 _OUT_TYPES = (types.Array(types.float32, 3, "C"), types.Array(types.bool_, 1, "C"),
@@ -128,7 +130,7 @@ _OUT_TYPES = (types.Array(types.float32, 3, "C"), types.Array(types.bool_, 1, "C
 
 class _Stage:
     """The compiled stage of one draw: call it with (framebuffer, vis, setup, clipped,
-    state)."""
+    state[, base]): ``base`` + t is the draw's triangle t in ``vis``."""
 
     def __init__(self, program, args, sampler):
         self.program, self.args = program, args
@@ -140,12 +142,21 @@ class _Stage:
         return ((types.int64, types.int64) + tuple(numba.typeof(a) for a in head) + _DRAW_TYPES
                 + tuple(numba.typeof(a) for a in self.args) + _OUT_TYPES)
 
+    def frozen(self):
+        """This stage with copies of the arrays it got from the uniforms (a texture's texels
+        only when small: a texture keeps its own), for a draw whose shading waits: an array
+        changed after the draw does not change what it draws, as a GL draw keeps the
+        uniforms it was given."""
+        args = tuple(a.copy() if isinstance(a, np.ndarray) and a.nbytes <= _COPIED else a
+                     for a in self.args)
+        return _Stage(self.program, args, self.sampler)
+
     def kernels(self):
         """[(kernel, signature)] that the stage calls: for compiling them ahead
         (:mod:`parvo._kernels.ahead`) before the draw's arrays exist."""
         return [(shade_visible, self.signature())]
 
-    def __call__(self, framebuffer, vis, setup, clipped, state):
+    def __call__(self, framebuffer, vis, setup, clipped, state, base=0):
         counts = np.zeros((LANES, 2), np.int64)
         # A clear not yet written is written by the stage, over each row just before the
         # row's fragments, when every channel is written (else before the draw).
@@ -158,8 +169,8 @@ class _Stage:
 
         _SHADED_TAGS.add(self.sampler)
         # Each lane writes only its own rows of pixels: the same image on any thread count.
-        in_lanes(shade_visible, self.program, self.kernel, self.sampler, vis, setup.start,
-                 setup.ntx, setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
+        in_lanes(shade_visible, self.program, self.kernel, self.sampler, vis, base,
+                 setup.start, setup.ntx, setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
                  clipped.varyings, *self.args, color, state.color_mask, clear, counts,
                  np.zeros(1, np.int64))
         quads, fragments = counts.sum(axis=0)

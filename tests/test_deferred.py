@@ -1,0 +1,140 @@
+"""Draws whose shading waits (Framebuffer.defer): the same images as draws shaded at once,
+and no fragment shaded that a later draw covers."""
+
+import numpy as np
+import pytest
+
+import parvo
+from parvo import rasterization
+from parvo import transforms as T
+from parvo.scene import plane, torus, uv_sphere
+from parvo.shading import AmbientLight, Material, PointLight, programs, uniforms
+
+LIGHTS = [PointLight(position=(3.0, 5.0, 4.0)), AmbientLight(intensity=0.15)]
+
+
+def _texture():
+    rng = np.random.default_rng(5)
+    return parvo.Texture(rng.integers(0, 256, (32, 64, 4), dtype=np.uint8), mipmaps=True,
+                         min_filter="linear_mipmap_linear")
+
+
+def _scene(material):
+    """A floor, then a sphere and a torus in front of it: each later draw covers part of the
+    ones before it."""
+    floor = plane(size=14.0)
+    floor.uvs = floor.uvs * 6
+    other = Material(base_color=(0.2, 0.6, 0.3), specular=0.8, shininess=12.0)
+    return [(floor, T.identity(), material),
+            (uv_sphere(20, 10), T.translate(-0.6, 0.8, 0.0), material),
+            (torus(0.5, 0.2, 24, 12), T.translate(0.9, 0.6, 0.3) @ T.rotate_x(60.0), other)]
+
+
+def _render(programs_, material, at_once=False, size=(80, 60), options=()):
+    """The scene drawn with programs_[i] for draw i; ``at_once``: each draw's counts read as
+    soon as it returns, which shades it then. Returns (framebuffer, stats)."""
+    view = T.look_at((0.3, 1.4, 3.5), (0.0, 0.5, 0.0), (0.0, 1.0, 0.0))
+    proj = T.perspective(55.0, size[0] / size[1], 0.1, 30.0)
+    fb = parvo.Framebuffer(*size).clear(color=(0.1, 0.2, 0.3, 0.5))
+    stats = []
+    for (mesh, model, mat), program, opts in zip(_scene(material), programs_,
+                                                 options or [{}] * 3):
+        u = uniforms(view, proj, model, LIGHTS, mat)
+        stats.append(parvo.draw(fb, program, mesh.attributes, mesh.indices, u,
+                                depth_test="less", cull_face="back", **opts))
+        if at_once:
+            stats[-1].fragments
+    return fb, stats
+
+
+def _plain(program):
+    """The program without its compiled stage: its NumPy shaders, which do not wait."""
+    return parvo.Program(program.vertex, program.fragment, program.qualifiers)
+
+
+@pytest.mark.parametrize("program", [programs.phong, programs.gouraud, programs.faceted,
+                                     programs.toon, programs.gooch, programs.unlit])
+@pytest.mark.parametrize("textured", [False, True])
+def test_waiting_draws_give_the_image_of_draws_shaded_at_once(program, textured):
+    material = Material(base_color=_texture() if textured else (0.8, 0.5, 0.3, 0.9))
+    waited, _ = _render([program] * 3, material)
+    at_once, _ = _render([program] * 3, material, at_once=True)
+    assert waited.color.tobytes() == at_once.color.tobytes()
+    assert waited.depth.tobytes() == at_once.depth.tobytes()
+
+
+def test_a_fragment_that_a_later_draw_covers_is_not_shaded():
+    material = Material(base_color=_texture())
+    waited, w = _render([programs.phong] * 3, material)
+    at_once, a = _render([programs.phong] * 3, material, at_once=True)
+    # Each pixel drawn (depth below the clear's 1.0) was shaded once, by the draw seen there;
+    # shaded at once, the floor's pixels behind the sphere and the torus were shaded too.
+    drawn = int((waited.depth < 1.0).sum())
+    assert sum(s.fragments for s in w) == drawn
+    assert sum(s.fragments for s in a) > drawn
+    assert w[0].fragments < a[0].fragments and w[1].fragments <= a[1].fragments
+    assert w[2].fragments == a[2].fragments  # no draw after it
+    assert all(s.path == "visibility" for s in w)
+
+
+@pytest.mark.parametrize("case", ["numpy shader", "blending", "colour mask"])
+def test_a_draw_that_cannot_wait_shades_the_waiting_draws_first(case):
+    # The middle draw cannot wait: its NumPy shaders run at once, a blend reads the colours,
+    # a colour mask keeps the channels of the pixels under it.
+    material = Material(base_color=_texture())
+    middle = {"numpy shader": (_plain(programs.phong), {}),
+              "blending": (programs.phong, {"blend": "alpha"}),
+              "colour mask": (programs.phong, {"color_mask": (True, False, True, True)})}[case]
+    progs = [programs.phong, middle[0], programs.phong]
+    options = [{}, middle[1], {}]
+    waited, _ = _render(progs, material, options=options)
+    at_once, _ = _render(progs, material, options=options, at_once=True)
+    assert waited.color.tobytes() == at_once.color.tobytes()
+
+
+def test_reading_or_clearing_the_colours_shades_the_waiting_draws():
+    material = Material(base_color=(0.8, 0.5, 0.3, 1.0))
+    fb, stats = _render([programs.phong] * 3, material)
+    assert fb._waiting  # the three wait
+    image = fb.to_array()
+    assert not fb._waiting
+    assert (image != image[0, 0]).any()
+    # A clear after a draw that waits: the draw is shaded first (its count is what it shaded),
+    # then cleared over.
+    fb, stats = _render([programs.phong] * 3, material)
+    fb.clear(color=(1.0, 0.0, 0.0, 1.0))
+    assert not fb._waiting and stats[0].fragments > 0
+    assert (fb.to_array() == [255, 0, 0, 255]).all()
+
+
+def test_each_frame_reuses_the_setup_arrays_of_the_draws_that_waited():
+    # The waiting draws keep their setup until they are shaded; the next frame's draws take
+    # the same sets, rather than fresh memory.
+    material = Material(base_color=(0.8, 0.5, 0.3, 1.0))
+    _render([programs.phong] * 3, material)[0].to_array()
+    kept = list(rasterization._Spare._local.kept)
+    _render([programs.phong] * 3, material)[0].to_array()
+    assert rasterization._Spare._local.kept == kept
+    assert len(kept) <= rasterization._Spare.KEPT
+    assert not any(s.busy for s in kept)
+
+
+def test_a_uniform_array_changed_after_a_draw_does_not_change_it():
+    # As in GL, a draw keeps the uniforms it was given, though its shading waits.
+    view = T.look_at((0.3, 1.4, 3.5), (0.0, 0.5, 0.0), (0.0, 1.0, 0.0))
+    proj = T.perspective(55.0, 4 / 3, 0.1, 30.0)
+    mesh = uv_sphere(20, 10)
+    material = Material(base_color=_texture(), specular=(0.5, 0.4, 0.3))
+    images = []
+    for at_once in (True, False):
+        fb = parvo.Framebuffer(80, 60).clear(color=(0.1, 0.2, 0.3, 1.0))
+        u = uniforms(view, proj, T.identity(), LIGHTS, material)
+        stats = parvo.draw(fb, programs.phong, mesh.attributes, mesh.indices, u,
+                           depth_test="less")
+        if at_once:
+            stats.fragments
+        u["lights"].position[...] = -7.0  # the same EyeLights, changed in place
+        u["lights"].color[...] = 0.0
+        images.append(fb.to_array())
+    assert (images[0] == images[1]).all()
+    assert len(np.unique(images[0].reshape(-1, 4), axis=0)) > 100
