@@ -19,6 +19,7 @@ from scenes import builtin_uniforms, render_parvo, standard_scene, user_program
 
 import parvo
 from parvo import framebuffer, pipeline
+from parvo.shading import compiled
 
 GROUPS = (
     ("_kernels/shade", "compiled fragment stage (quads, interpolation, texture, light, writes)"),
@@ -39,6 +40,7 @@ STEPS = (
     ("triangle setup and binning", pipeline, "setup_triangles"),
     ("visibility", pipeline, "resolve_visibility"),
     ("8-bit read-back", framebuffer.Framebuffer, "to_array"),
+    ("compiled fragment stage", compiled._Stage, "__call__"),
 )
 
 
@@ -86,15 +88,8 @@ def time_builtin(objects, size, frames):
         return g
 
     saved = [(owner, name, getattr(owner, name)) for _, owner, name in STEPS]
-    hook = program.compiled
     for (label, owner, name), (_, _, f) in zip(STEPS, saved):
         setattr(owner, name, timed(label, f))
-
-    def compiled(u, layout):
-        stage = hook(u, layout)
-        return None if stage is None else timed("compiled fragment stage", stage)
-
-    program.compiled = compiled
     steps, totals = {}, []
     try:
         for k in range(frames + 2):
@@ -107,7 +102,6 @@ def time_builtin(objects, size, frames):
                 for label, s in spent.items():
                     steps.setdefault(label, []).append(s)
     finally:
-        program.compiled = hook
         for owner, name, f in saved:
             setattr(owner, name, f)
     return {label: statistics.median(s) for label, s in steps.items()}, \

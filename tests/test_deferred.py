@@ -138,3 +138,28 @@ def test_a_uniform_array_changed_after_a_draw_does_not_change_it():
         images.append(fb.to_array())
     assert (images[0] == images[1]).all()
     assert len(np.unique(images[0].reshape(-1, 4), axis=0)) > 100
+
+
+def test_a_stage_that_cannot_wait_is_called_during_its_draw():
+    # A program's own compiled stage, a plain function (no frozen()): called as the draw runs,
+    # after the draws that wait are shaded.
+    calls = []
+
+    def hook(u, layout):
+        stage = programs.phong.compiled(u, layout)
+
+        def shade(framebuffer, vis, setup, clipped, state):
+            calls.append(len(framebuffer._waiting))
+            return stage(framebuffer, vis, setup, clipped, state)
+
+        return shade
+
+    own = parvo.Program(programs.phong.vertex, programs.phong.fragment,
+                        programs.phong.qualifiers, compiled=hook)
+    material = Material(base_color=_texture())
+    progs = [programs.phong, own, programs.phong]
+    waited, stats = _render(progs, material)
+    assert calls == [0]  # during the second draw, with the first already shaded
+    assert stats[1].fragments > 0
+    at_once, _ = _render(progs, material, at_once=True)
+    assert waited.color.tobytes() == at_once.color.tobytes()

@@ -141,10 +141,10 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
     stage = None
     if state.blend is None and program.compiled is not None:
         stage = program.compiled(u, vout.layout)
-    # A draw with a compiled stage that writes whole pixels waits to be shaded (its pixels
-    # that later draws cover are then never shaded); any other draw first shades those that
-    # wait.
-    defer = stage is not None and all(state.color_mask)
+    # A draw with a compiled stage that can wait (frozen(), and base: the built-in programs')
+    # and writes whole pixels waits to be shaded (its pixels that later draws cover are then
+    # never shaded); any other draw first shades those that wait.
+    defer = stage is not None and hasattr(stage, "frozen") and all(state.color_mask)
     if not defer:
         framebuffer.flush()
     if state.blend is None and _first_draw():

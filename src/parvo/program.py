@@ -62,7 +62,11 @@ class Program:
         A compiled fragment stage for opaque draws, giving the same bits as ``fragment``
         (see :mod:`parvo.shading.compiled`); the built-in programs have one. A stage may have a
         ``kernels()`` method: the [(Numba dispatcher, signature)] it calls, which a process's
-        first draw then compiles in a helper process while it runs the stages before.
+        first draw then compiles in a helper process while it runs the stages before. A stage
+        with a ``frozen()`` method (the stage with its own copies of the uniforms' arrays)
+        and a ``base`` argument (the draw's first id in a visibility buffer shared with other
+        draws) can wait to be shaded (:meth:`parvo.Framebuffer.defer`); other stages are
+        called during the draw.
     """
 
     def __init__(self, vertex, fragment, qualifiers=None, compiled=None):
