@@ -20,11 +20,11 @@ from parvo.shading.compiled import (faceted_visible, gooch_visible, gouraud_visi
                                     phong_visible, toon_visible, unlit_visible)
 
 
-def _texture(filter_="linear_mipmap_linear", wrap="repeat", aniso=1.0, size=(48, 40)):
+def _texture(filter_="linear_mipmap_linear", wrap="repeat", aniso=1.0, size=(48, 40), **lod):
     rng = np.random.default_rng(11)
     img = rng.integers(0, 256, size + (4,), dtype=np.uint8)
     return parvo.Texture(img, mipmaps=True, min_filter=filter_, wrap_s=wrap, wrap_t=wrap,
-                         max_anisotropy=aniso)
+                         max_anisotropy=aniso, **lod)
 
 
 LIGHTS = {
@@ -77,6 +77,14 @@ CASES = {
         base_color=_texture("linear_mipmap_nearest", size=(32, 32)))),
     "textured, linear, power-of-two sizes": dict(material=Material(
         base_color=_texture("linear", size=(16, 64)))),
+    # Magnified quads whose level of detail is clamped up (min_lod > 0), or biased, or
+    # clamped below 0: the stage skips log2 where the levels cannot depend on it.
+    "textured, trilinear, power-of-two sizes, min_lod 0.6": dict(material=Material(
+        base_color=_texture(size=(8, 8), min_lod=0.6))),
+    "textured, trilinear, power-of-two sizes, lod bias 1.3": dict(material=Material(
+        base_color=_texture(size=(16, 8), lod_bias=1.3))),
+    "textured, trilinear, power-of-two sizes, max_lod -0.5": dict(material=Material(
+        base_color=_texture(size=(8, 16), max_lod=-0.5))),
     "textured, anisotropic, clamped": dict(material=Material(
         base_color=_texture(aniso=8.0, wrap="clamp_to_edge"), specular=(0.9, 0.5, 0.2))),
     "textured, nearest, mirrored, odd size": dict(material=Material(

@@ -275,7 +275,7 @@ def sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, b
     footprint isotropic), compiled with the vector-lane filters alone: each quad's steps of
     :func:`_quad_lanes_filter` and its packing in one pass (:func:`simd.sample_pack_repeat`),
     its coordinates and samples kept in registers (``st``, ``use``, ``acc`` are not used)."""
-    _footprints(0, n, uv, ws_[base], hs_[base], 1.0, lod)
+    _isotropic_lods(0, n, uv, ws_[base], hs_[base], 0.0, params, lod)
     for k in range(n):
         d1, d2, f, _, two = select_levels(_final_lod(lod[0, k], 0.0, params), codes, base, q)
         if not two:
@@ -299,6 +299,29 @@ def _footprints(k0, n, uv, wb, hb, max_aniso, lod):
                                          np.float64(uv[j, 2, 0]) - s0,
                                          np.float64(uv[j, 2, 1]) - t0, wb, hb, max_aniso)
         lod[0, k], lod[1, k], lod[2, k], lod[3, k] = lam, n_q, ms, mt
+
+
+@njit(cache=True, inline="always")
+def _isotropic_lods(k0, n, uv, wb, hb, bias, params, lod):
+    """lod[0, k] = lambda_base of quad k0 + k's isotropic footprint, k < n, from the
+    differences of its pixels' coordinates as :func:`_footprints` takes them (log2 of the
+    scale factor rho, as :func:`footprint_lod` finds it), for a sample with shader ``bias``.
+
+    Where rho <= 1 (lambda_base <= 0: magnified) and the biases add to 0, log2 is not called
+    and lod[0, k] is 0: lambda = min(max(lambda_base, min_lod), max_lod) is then either
+    min(min_lod, max_lod), whatever lambda_base is (min_lod > 0), or <= 0, magnification,
+    whose level does not depend on lambda; lambda_base = 0 gives the same levels."""
+    unbiased = params[0] + bias == 0.0
+    for k in range(n):
+        j = k0 + k
+        s0, t0 = np.float64(uv[j, 0, 0]), np.float64(uv[j, 0, 1])
+        rx, ry = _axes(np.float64(uv[j, 1, 0]) - s0, np.float64(uv[j, 1, 1]) - t0,
+                       np.float64(uv[j, 2, 0]) - s0, np.float64(uv[j, 2, 1]) - t0, wb, hb)
+        rho = max(rx, ry)
+        if unbiased and rho <= 1.0:
+            lod[0, k] = 0.0
+        else:
+            lod[0, k] = math.log2(rho) if rho > 0 else -math.inf
 
 
 @njit(cache=True, inline="always")
@@ -356,6 +379,13 @@ def _finite_coord(x):
     return min(max(x, -COORD_LIMIT), COORD_LIMIT)
 
 
+@njit(cache=True, inline="always")
+def _axes(dsdx, dtdx, dsdy, dtdy, w, h):
+    """The lengths of the footprint's x and y axes in texels: |d(u, v)/dx|, |d(u, v)/dy|."""
+    return (math.sqrt((dsdx * w) ** 2 + (dtdx * h) ** 2),
+            math.sqrt((dsdy * w) ** 2 + (dtdy * h) ** 2))
+
+
 @njit(cache=True, _nrt=False)
 def footprint_lod(dsdx, dtdx, dsdy, dtdy, w, h, max_aniso):
     """lambda_base, N and the major axis (ds, dt) of a pixel's footprint.
@@ -364,8 +394,7 @@ def footprint_lod(dsdx, dtdx, dsdy, dtdy, w, h, max_aniso):
     (ARB_texture_filter_anisotropic) N = min(ceil(rho_max / rho_min), max_anisotropy) samples
     along the major axis at lambda = log2(rho_max / N).
     """
-    rx = math.sqrt((dsdx * w) ** 2 + (dtdx * h) ** 2)
-    ry = math.sqrt((dsdy * w) ** 2 + (dtdy * h) ** 2)
+    rx, ry = _axes(dsdx, dtdx, dsdy, dtdy, w, h)
     if max_aniso <= 1.0 or not (math.isfinite(rx) and math.isfinite(ry)):
         # Isotropic; also for non-finite derivatives, which have no axis to sample along
         # (and whose N would be undefined).
