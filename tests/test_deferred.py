@@ -163,3 +163,28 @@ def test_a_stage_that_cannot_wait_is_called_during_its_draw():
     assert stats[1].fragments > 0
     at_once, _ = _render(progs, material, at_once=True)
     assert waited.color.tobytes() == at_once.color.tobytes()
+
+
+def test_at_most_waiting_draws_wait():
+    # Past WAITING_DRAWS, a draw shades those that wait first: their arrays are not kept
+    # without bound. The image is still the same.
+    from parvo import framebuffer
+
+    view = T.look_at((0.0, 0.0, 4.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    proj = T.perspective(50.0, 1.0, 0.1, 30.0)
+    mesh = uv_sphere(8, 4)
+    material = Material(base_color=(0.8, 0.5, 0.3, 1.0))
+    images, most = [], 0
+    for at_once in (True, False):
+        fb = parvo.Framebuffer(48, 48).clear(color=(0.1, 0.2, 0.3, 1.0))
+        for k in range(framebuffer.WAITING_DRAWS + 6):
+            u = uniforms(view, proj, T.translate(0.02 * k - 0.7, 0.0, -0.01 * k), LIGHTS,
+                         material)
+            stats = parvo.draw(fb, programs.phong, mesh.attributes, mesh.indices, u,
+                               depth_test="less")
+            most = max(most, len(fb._waiting))
+            if at_once:
+                stats.fragments
+        images.append(fb.to_array())
+    assert most == framebuffer.WAITING_DRAWS
+    assert (images[0] == images[1]).all()

@@ -14,6 +14,10 @@ __all__ = ["Framebuffer", "MAX_SIZE"]
 
 # The largest width or height accepted (GL_MAX_FRAMEBUFFER_WIDTH is at least 16384).
 MAX_SIZE = 16384
+# At most this many draws wait to be shaded (Framebuffer.defer), with at most this many
+# triangles in all (about 250 bytes each while they wait): the next one shades them first.
+WAITING_DRAWS = 64
+WAITING_IDS = 1 << 21
 
 
 def _check_size(name, value):
@@ -112,8 +116,8 @@ class Framebuffer:
         ``ids`` triangles: the visibility buffer (H, W) int32 of the waiting draws, where the
         draw's triangle t is base + t, and which of its ``tiles`` tiles are set for them
         (uint8; ``raster.resolve_visibility`` sets the others)."""
-        if self._next_id + ids >= 2 ** 31 - 1:
-            self.flush()  # int32 ids
+        if self._next_id + ids > WAITING_IDS or len(self._waiting) >= WAITING_DRAWS:
+            self.flush()  # the waiting draws keep their arrays until they are shaded
         if not self._waiting:
             if self._vis is None:
                 self._vis = np.empty((self.height, self.width), np.int32)
