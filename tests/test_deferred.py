@@ -188,3 +188,55 @@ def test_at_most_waiting_draws_wait():
         images.append(fb.to_array())
     assert most == framebuffer.WAITING_DRAWS
     assert (images[0] == images[1]).all()
+
+
+@pytest.mark.parametrize("state", [dict(depth_test=None), dict(depth_test="lequal"),
+                                   dict(depth_test="greater"), dict(depth_mask=False),
+                                   dict(viewport=(10, 5, 50, 40)), dict(cull_face=None)])
+def test_waiting_draws_under_other_states_give_the_same_image(state):
+    material = Material(base_color=_texture())
+    options = [dict(state, cull_face=state.get("cull_face", "back"))] * 3
+    progs = [programs.phong, programs.gouraud, programs.phong]
+    view = T.look_at((0.3, 1.4, 3.5), (0.0, 0.5, 0.0), (0.0, 1.0, 0.0))
+    proj = T.perspective(55.0, 80 / 60, 0.1, 30.0)
+    images = []
+    for at_once in (True, False):
+        fb = parvo.Framebuffer(80, 60).clear(color=(0.1, 0.2, 0.3, 0.5), depth=0.0
+                                             if state.get("depth_test") == "greater" else 1.0)
+        for (mesh, model, mat), program, opts in zip(_scene(material), progs, options):
+            u = uniforms(view, proj, model, LIGHTS, mat)
+            opts = dict(opts)
+            opts.setdefault("depth_test", "less")
+            stats = parvo.draw(fb, program, mesh.attributes, mesh.indices, u, **opts)
+            if at_once:
+                stats.fragments
+        images.append((fb.color.copy(), fb.depth.copy()))
+    assert images[0][0].tobytes() == images[1][0].tobytes()
+    assert images[0][1].tobytes() == images[1][1].tobytes()
+    assert len(np.unique(images[0][0].reshape(-1, 4), axis=0)) > 50
+
+
+def test_draws_into_two_framebuffers_wait_apart():
+    material = Material(base_color=_texture())
+    a, stats_a = _render([programs.phong] * 3, material)
+    b, stats_b = _render([programs.toon] * 3, material)
+    assert a._waiting and b._waiting
+    first = b.to_array()
+    assert a._waiting and not b._waiting  # reading one shades only its own draws
+    at_once_a, _ = _render([programs.phong] * 3, material, at_once=True)
+    at_once_b, _ = _render([programs.toon] * 3, material, at_once=True)
+    assert (a.to_array() == at_once_a.to_array()).all()
+    assert (first == at_once_b.to_array()).all()
+
+
+def test_waiting_draws_give_the_same_image_on_any_thread_count():
+    material = Material(base_color=_texture())
+    threads = parvo.get_num_threads()
+    images = []
+    try:
+        for n in (1, 2):
+            parvo.set_num_threads(min(n, threads))
+            images.append(_render([programs.phong] * 3, material)[0].to_array())
+    finally:
+        parvo.set_num_threads(threads)
+    assert (images[0] == images[1]).all()
