@@ -55,7 +55,8 @@ class Framebuffer:
     and a visibility buffer the waiting draws share, and its fragments are shaded when the
     colours are next needed (reading ``color``, ``to_array``, a clear, a draw that cannot
     wait), each draw's only where it is still the one seen. A fragment that a later draw
-    covers is never shaded; the image is the same.
+    covers is never shaded; the image is the same. An array kept from an earlier read of
+    ``color`` shows a waiting draw, or a kept clear, once ``color`` is read again.
     """
 
     def __init__(self, width, height):
