@@ -270,11 +270,11 @@ def sample_quads_packed(data, offs, ws_, hs_, base, q, codes, params, border, n,
 
 @njit(cache=True, _nrt=False)
 def sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, border, n, uv,
-                                 bits, at, lod, st, use, acc, out):
+                                 bits, at, lod, out):
     """:func:`sample_quads_packed` for a sampler that :func:`filters_in_lanes` accepts (every
     footprint isotropic), compiled with the vector-lane filters alone: each quad's steps of
     :func:`_quad_lanes_filter` and its packing in one pass (:func:`simd.sample_pack_repeat`),
-    its coordinates and samples kept in registers (``st``, ``use``, ``acc`` are not used)."""
+    its coordinates and samples kept in registers (no scratch but ``lod``)."""
     _isotropic_lods(0, n, uv, ws_[base], hs_[base], 0.0, params, lod)
     for k in range(n):
         d1, d2, f, _, two = select_levels(_final_lod(lod[0, k], 0.0, params), codes, base, q)
@@ -289,23 +289,27 @@ def sample_quads_packed_in_lanes(data, offs, ws_, hs_, base, q, codes, params, b
 @njit(cache=True, inline="always")
 def _footprints(k0, n, uv, wb, hb, max_aniso, lod):
     """lod[:, k] = :func:`footprint_lod` of quad k0 + k, k < n (lambda_base, N, major axis ds,
-    dt), from the differences of its pixels' coordinates: right minus left, top minus
-    bottom."""
+    dt), from its coordinates' :func:`_differences`."""
     for k in range(n):
-        j = k0 + k
-        s0, t0 = np.float64(uv[j, 0, 0]), np.float64(uv[j, 0, 1])
-        lam, n_q, ms, mt = footprint_lod(np.float64(uv[j, 1, 0]) - s0,
-                                         np.float64(uv[j, 1, 1]) - t0,
-                                         np.float64(uv[j, 2, 0]) - s0,
-                                         np.float64(uv[j, 2, 1]) - t0, wb, hb, max_aniso)
+        dsdx, dtdx, dsdy, dtdy = _differences(uv, k0 + k)
+        lam, n_q, ms, mt = footprint_lod(dsdx, dtdx, dsdy, dtdy, wb, hb, max_aniso)
         lod[0, k], lod[1, k], lod[2, k], lod[3, k] = lam, n_q, ms, mt
 
 
 @njit(cache=True, inline="always")
+def _differences(uv, j):
+    """Quad j's coordinate differences (ds/dx, dt/dx, ds/dy, dt/dy) in float64: right minus
+    left, top minus bottom."""
+    s0, t0 = np.float64(uv[j, 0, 0]), np.float64(uv[j, 0, 1])
+    return (np.float64(uv[j, 1, 0]) - s0, np.float64(uv[j, 1, 1]) - t0,
+            np.float64(uv[j, 2, 0]) - s0, np.float64(uv[j, 2, 1]) - t0)
+
+
+@njit(cache=True, inline="always")
 def _isotropic_lods(k0, n, uv, wb, hb, bias, params, lod):
-    """lod[0, k] = lambda_base of quad k0 + k's isotropic footprint, k < n, from the
-    differences of its pixels' coordinates as :func:`_footprints` takes them (log2 of the
-    scale factor rho, as :func:`footprint_lod` finds it), for a sample with shader ``bias``.
+    """lod[0, k] = lambda_base of quad k0 + k's isotropic footprint, k < n, from its
+    coordinates' :func:`_differences` (log2 of the scale factor rho, as :func:`footprint_lod`
+    finds it), for a sample with shader ``bias``.
 
     Where rho <= 1 (lambda_base <= 0: magnified) and the biases add to 0, log2 is not called
     and lod[0, k] is 0: lambda = min(max(lambda_base, min_lod), max_lod) is then either
@@ -313,10 +317,8 @@ def _isotropic_lods(k0, n, uv, wb, hb, bias, params, lod):
     whose level does not depend on lambda; lambda_base = 0 gives the same levels."""
     unbiased = params[0] + bias == 0.0
     for k in range(n):
-        j = k0 + k
-        s0, t0 = np.float64(uv[j, 0, 0]), np.float64(uv[j, 0, 1])
-        rx, ry = _axes(np.float64(uv[j, 1, 0]) - s0, np.float64(uv[j, 1, 1]) - t0,
-                       np.float64(uv[j, 2, 0]) - s0, np.float64(uv[j, 2, 1]) - t0, wb, hb)
+        dsdx, dtdx, dsdy, dtdy = _differences(uv, k0 + k)
+        rx, ry = _axes(dsdx, dtdx, dsdy, dtdy, wb, hb)
         rho = max(rx, ry)
         if unbiased and rho <= 1.0:
             lod[0, k] = 0.0

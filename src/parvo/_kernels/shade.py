@@ -329,7 +329,7 @@ def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bar
     if len(sampler) == 1:
         if nt:
             sample_quads_packed_in_lanes(tdata, toffs, tws, ths, base, q, tcodes, tparams,
-                                         tborder, nt, UV, QB, QA, LOD, st, use, acc, B)
+                                         tborder, nt, UV, QB, QA, LOD, B)
     elif nt:
         sample_quads_packed(tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, nt, UV,
                             QB, QA, LOD, st, use, acc, B)
