@@ -8,7 +8,7 @@ import pytest
 from PIL import Image
 
 import parvo
-from parvo.framebuffer import MAX_SIZE
+from parvo.framebuffer import MAX_SIZE, pixel_buffer
 
 
 def bottom_half_quad(z=0.0):
@@ -32,6 +32,25 @@ def test_new_framebuffer_shapes_and_defaults():
     assert fb.depth.shape == (3, 5) and fb.depth.dtype == np.float32
     assert (fb.color == 0).all() and (fb.depth == 1).all()
     assert repr(fb) == "Framebuffer(5, 3)"
+
+
+@pytest.mark.parametrize("shape, dtype, fill", [((3, 5, 4), np.float32, 0.25),
+                                               ((7, 9), np.int32, None), ((1, 1), np.float32, 1.0)])
+def test_pixel_buffers_start_on_a_cache_line(shape, dtype, fill):
+    for _ in range(4):  # whatever the allocator gives
+        a = pixel_buffer(shape, dtype, fill)
+        assert a.ctypes.data % 64 == 0
+        assert a.shape == shape and a.dtype == dtype and a.flags.c_contiguous and a.flags.writeable
+        if fill is not None:
+            assert np.all(a == fill)
+        a[...] = 3  # its own memory: writable to the end
+        assert np.all(a == 3)
+
+
+def test_a_framebuffers_buffers_start_on_cache_lines():
+    # A tile's 64-pixel rows are then whole lines: threads never write one line.
+    fb = parvo.Framebuffer(100, 37)
+    assert fb.color.ctypes.data % 64 == 0 and fb.depth.ctypes.data % 64 == 0
 
 
 @pytest.mark.parametrize("width, height", [(1, 1), (MAX_SIZE, 1), (1, MAX_SIZE),

@@ -20,6 +20,20 @@ WAITING_DRAWS = 64
 WAITING_IDS = 1 << 21
 
 
+def pixel_buffer(shape, dtype, fill=None):
+    """An array for a buffer of pixels (C order) that starts on a 64-byte cache line, filled
+    with ``fill`` unless None. Threads then write neighbouring tiles without sharing a line: a
+    64-pixel row of a tile is whole lines (NumPy's large arrays start 16 bytes into one)."""
+    dtype = np.dtype(dtype)
+    n = int(np.prod(shape)) * dtype.itemsize
+    raw = np.empty(n + 64, np.uint8)
+    skip = -raw.ctypes.data % 64
+    out = raw[skip:skip + n].view(dtype).reshape(shape)
+    if fill is not None:
+        out.fill(fill)
+    return out
+
+
 def _check_size(name, value):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise ShapeError(f"{name} must be an integer number of pixels, got {value!r}")
@@ -62,8 +76,8 @@ class Framebuffer:
     def __init__(self, width, height):
         self.width = _check_size("width", width)
         self.height = _check_size("height", height)
-        self._color = np.zeros((self.height, self.width, 4), np.float32)
-        self._depth = np.ones((self.height, self.width), np.float32)
+        self._color = pixel_buffer((self.height, self.width, 4), np.float32, 0.0)
+        self._depth = pixel_buffer((self.height, self.width), np.float32, 1.0)
         self._clear_color = None  # (4,) float32: a clear not yet written
         self._clear_depth = None  # float: likewise
         self._waiting = []  # the shading of draws that wait (defer), in draw order
@@ -121,7 +135,7 @@ class Framebuffer:
             self.flush()  # the waiting draws keep their arrays until they are shaded
         if not self._waiting:
             if self._vis is None:
-                self._vis = np.empty((self.height, self.width), np.int32)
+                self._vis = pixel_buffer((self.height, self.width), np.int32)
             if self._fresh is None or len(self._fresh) != tiles:
                 self._fresh = np.zeros(tiles, np.uint8)
             self._fresh.fill(0)

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._kernels import raster as _k
+from .framebuffer import pixel_buffer
 
 __all__ = ["TriangleSetup", "Quads", "setup_triangles", "rasterize", "resolve_visibility",
            "covered_fragments", "visible_quads", "SUBPIXEL_BITS", "TILE"]
@@ -189,7 +190,7 @@ def resolve_visibility(setup, framebuffer, state, batch=None):
 
     depth, clear = framebuffer.take_depth_clear()
     if batch is None:
-        vis = np.empty(depth.shape, np.int32)  # every pixel written by the kernel's tiles
+        vis = pixel_buffer(depth.shape, np.int32)  # every pixel written by the kernel's tiles
         base, fresh = 0, np.zeros(len(setup.start) - 1, np.uint8)
     else:
         vis, base, fresh = batch
