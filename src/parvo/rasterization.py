@@ -31,7 +31,7 @@ __all__ = ["TriangleSetup", "Quads", "setup_triangles", "rasterize", "resolve_vi
 SUBPIXEL_BITS = _k.SUBPIXEL_BITS
 TILE = _k.TILE
 # Draws of fewer triangles are set up on the calling thread (waking the pool costs more).
-SERIAL_SETUP_BELOW = 4096
+SERIAL_SETUP_BELOW = 16384
 
 
 @dataclass
