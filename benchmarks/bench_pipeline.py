@@ -9,8 +9,9 @@ parvo path):
 1. standard: UV sphere 256 x 128 quads (65k triangles) above a ground quad, a 1024^2 RGBA
    texture sampled linear_mipmap_linear (repeated 8x on the ground), per-fragment Blinn-Phong,
    one point light, depth test, 1024 x 1024; once as a user NumPy shader, once as a NumPy
-   shader that calls parvo.shading's compiled functions (normalize, lambert, blinn_phong),
-   once as each of the two compiled by Numba (parvo.jit), once with the built-in Phong
+   shader that calls parvo.shading's compiled functions (parvo.texture, lighting), each of
+   the two again with its arrays in Fortran order (Program(..., order="F")), once as each of
+   the two compiled by Numba (parvo.jit), once with the built-in Phong
    program (parvo.shading.programs.phong, Blinn-Phong highlight).
 2. dense: the same with a 1024 x 512-quad sphere (1M triangles).
 3. fill: a 64 x 32-quad sphere at 2048 x 2048.
@@ -56,6 +57,9 @@ def timed(fn, frames):
 # The user shaders' rows: (path, program for textured or not).
 USER_PATHS = (("user NumPy shader", user_program),
               ("user NumPy shader, parvo.shading functions", library_program),
+              ("user NumPy shader, order F", lambda textured: user_program(textured, "F")),
+              ("user NumPy shader, parvo.shading functions, order F",
+               lambda textured: library_program(textured, "F")),
               ("user Numba shader", jit_program),
               ("user Numba shader, parvo.shading functions", library_jit_program))
 

@@ -221,12 +221,14 @@ def standard_scene(size, segments=256, rings=128, textured=False):
     return objects
 
 
-def user_program(textured):
-    return parvo.Program(lit_vertex, textured_fragment if textured else blinn_phong_fragment)
+def user_program(textured, order="C"):
+    return parvo.Program(lit_vertex, textured_fragment if textured else blinn_phong_fragment,
+                         order=order)
 
 
-def library_program(textured):
-    return parvo.Program(lit_vertex, textured_library_fragment if textured else library_fragment)
+def library_program(textured, order="C"):
+    return parvo.Program(lit_vertex, textured_library_fragment if textured else library_fragment,
+                         order=order)
 
 
 def jit_program(textured):

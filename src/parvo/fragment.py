@@ -1,7 +1,8 @@
 """The fragment processor: runs the fragment shader over arrays of fragments.
 
 The shader gets a :class:`Fragments`: every varying by name (``f.color``, ``(F,)`` or
-``(F, k)`` as the vertex shader returned it, float32 and C-contiguous) and GL's built-in inputs
+``(F, k)`` as the vertex shader returned it, float32, C-contiguous, or Fortran-ordered for a
+program of order "F") and GL's built-in inputs
 
     frag_coord    (F, 4) float32  gl_FragCoord: (x + 1/2, y + 1/2, window z, 1 / w_clip)
     front_facing  (F,) bool       gl_FrontFacing
@@ -80,4 +81,6 @@ def run_fragment_shader(program, fragments, uniforms):
         raise colour_error(n, got)
     if rgba.shape[1] == 3:
         rgba = np.concatenate([rgba, np.ones((n, 1), rgba.dtype)], axis=1)
+    if rgba.dtype == np.float32 and rgba.flags.f_contiguous and not rgba.flags.c_contiguous:
+        return rgba, discarded  # (a shader of order "F": the kernels read it as it is)
     return np.ascontiguousarray(rgba, dtype=np.float32), discarded

@@ -23,32 +23,35 @@ from numba.extending import overload
 from ._kernels import njit
 from ._kernels.interp import interpolate_quads
 from .errors import ShapeError
+from .program import in_order_of
 
 __all__ = ["interpolate", "dFdx", "dFdy", "dFdxFine", "dFdyFine", "dFdxCoarse", "dFdyCoarse",
            "fwidth", "fwidthCoarse"]
 
 
-def interpolate(setup, quads, q0, q1, varyings, layout, serial=False, coords=True):
+def interpolate(setup, quads, q0, q1, varyings, layout, serial=False, coords=True,
+                planar=False):
     """Varyings and gl_FragCoord at the fragments of quads [q0, q1); ``serial``: on the
     calling thread only (for a chunk that has a thread of its own).
 
     Returns
     -------
-    values : dict name -> (F,) or (F, k) float32, C-contiguous, F = 4 (q1 - q0)
+    values : dict name -> (F,) or (F, k) float32, C-contiguous (Fortran-ordered if
+        ``planar``), F = 4 (q1 - q0)
     frag_coord : (F, 4) float32, (x + 1/2, y + 1/2, z_window, 1 / w_clip); without
         ``coords``, None (see :func:`frag_coords`)
     """
     F = 4 * (q1 - q0)
     flat = np.empty(F * varyings.shape[1], np.float32)
     coord = np.empty((F if coords else 0, 4), np.float32)
-    base, step = layout.planes(F)
+    base, step = layout.planes(F, planar)
     s = setup
     from .pipeline import in_lanes  # (pipeline imports this module)
 
     in_lanes(interpolate_quads, quads.tri, quads.qx, quads.qy, q0, q1, s.Z, s.IW, s.vid, s.bary,
              s.prov, varyings, layout.modes, base, step, flat, coord,
              threads=1 if serial else None)
-    return layout.split(flat, F), (coord if coords else None)
+    return layout.split(flat, F, planar), (coord if coords else None)
 
 
 _NO_VARYINGS = (np.zeros((1, 0), np.float32), np.zeros(0, np.int8), np.zeros(0, np.int64))
@@ -97,14 +100,14 @@ def dFdxCoarse(a):
     """d a / d x_window, one value per quad (GLSL dFdxCoarse)."""
     q = _quads(a, "dFdxCoarse")
     d = np.broadcast_to((q[:, 1] - q[:, 0])[:, None], q.shape)
-    return np.ascontiguousarray(d).reshape(np.shape(a))
+    return in_order_of(np.ascontiguousarray(d).reshape(np.shape(a)), a)
 
 
 def dFdyCoarse(a):
     """d a / d y_window, one value per quad (GLSL dFdyCoarse)."""
     q = _quads(a, "dFdyCoarse")
     d = np.broadcast_to((q[:, 2] - q[:, 0])[:, None], q.shape)
-    return np.ascontiguousarray(d).reshape(np.shape(a))
+    return in_order_of(np.ascontiguousarray(d).reshape(np.shape(a)), a)
 
 
 # GLSL leaves dFdx/dFdy fine or coarse; parvo's are fine, as llvmpipe's are.

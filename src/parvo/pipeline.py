@@ -304,9 +304,13 @@ def _kernels_after_visibility(program, stage):
     tasks = [(raster.visible_quads, lanes + (a(i32, 2), i64, a(i64, 1), a(i64, 1), a(i32, 1),
                                              a(i32, 1), a(u8, 1)))]
     if not program.jit:
+        from numba import types
+
+        # The shader's colours: Fortran-ordered from a shader of order "F".
+        rgba = types.Array(f32, 2, "F") if program.order == "F" else a(f32, 2)
         tasks += ([(raster.covered_fragments, (a(u8, 1), a(b, 1)))] + _interpolation_kernels()
                   + [(ops.write_visible, (color, a(i32, 1), a(i32, 1), a(u8, 1), i64, i64,
-                                          a(f32, 2), a(f32, 2), a(b, 1), b))])
+                                          rgba, a(f32, 2), a(b, 1), b))])
     return tasks + [(ops.fill_uncovered, lanes + (color, a(i32, 2), a(f32, 1))),
                     (ops.to_unorm8, lanes + (color, a(u8, 3)))]
 
@@ -648,6 +652,7 @@ def _shade(ctx, quads, covered, emit, stop=None, coords=True):
     program, u, layout, clipped, setup = ctx
     helper_all = ~covered
     stop = [] if stop is None else stop
+    planar = program.order == "F"
 
     def chunk(q0):
         if stop:
@@ -662,11 +667,16 @@ def _shade(ctx, quads, covered, emit, stop=None, coords=True):
         q1 = min(q0 + CHUNK_QUADS, len(quads))
         eager = coords or program.jit  # a compiled shader's inputs are arrays
         values, coord = interpolate(setup, quads, q0, q1, clipped.varyings, layout,
-                                    serial=threads > 1, coords=eager)
+                                    serial=threads > 1, coords=eager, planar=planar)
         front, ids = quad_primitives(setup, quads, q0, q1, clipped.source)
+        if planar:
+            frag_coord = partial(_fortran, coord) if eager else partial(
+                _fortran_coords, setup, quads, q0, q1)
+        else:
+            frag_coord = coord if eager else partial(frag_coords, setup, quads, q0, q1)
         frags = (fragment_inputs if program.jit else Fragments)(
             values,
-            frag_coord=coord if eager else partial(frag_coords, setup, quads, q0, q1),
+            frag_coord=frag_coord,
             front_facing=front,
             helper=helper_all[4 * q0 : 4 * q1],
             primitive_id=ids,
@@ -677,6 +687,15 @@ def _shade(ctx, quads, covered, emit, stop=None, coords=True):
     starts = range(0, len(quads), CHUNK_QUADS)
     threads = _shader_threads(len(starts), program)  # read by shade()
     _each(chunk, starts, threads)
+
+
+def _fortran(a):
+    return np.asfortranarray(a)
+
+
+def _fortran_coords(setup, quads, q0, q1):
+    # gl_FragCoord of a program with order "F", computed when the shader first reads it.
+    return np.asfortranarray(frag_coords(setup, quads, q0, q1))
 
 
 def _each(work, items, threads):

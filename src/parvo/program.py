@@ -17,11 +17,14 @@ Varyings are interpolated perspective-correctly unless the program declares them
 in window space), like GLSL's interpolation qualifiers.
 """
 
+import numpy as np
+
 from .errors import ShaderError, StateError
 
 __all__ = ["Program", "Inputs", "QUALIFIERS", "is_compiled"]
 
 QUALIFIERS = ("smooth", "flat", "noperspective")
+ORDERS = ("C", "F")
 
 
 def is_compiled(fn):
@@ -31,6 +34,22 @@ def is_compiled(fn):
     from numba.core.dispatcher import Dispatcher
 
     return isinstance(fn, Dispatcher)
+
+
+def is_planar(a):
+    """Whether ``a`` is a 2-D array in Fortran order and not also in C order: each column's
+    values together, as a program of order "F" hands them to its fragment shader."""
+    flags = getattr(a, "flags", None)
+    return (flags is not None and a.ndim == 2 and flags.f_contiguous
+            and not flags.c_contiguous)
+
+
+def in_order_of(out, a):
+    """``out`` (a new array), in Fortran order if ``a`` is planar (:func:`is_planar`): the
+    order of a shader-side function's result follows its input's."""
+    if is_planar(a) and out.ndim == 2:
+        return np.asfortranarray(out)
+    return out
 
 
 class Inputs(dict):
@@ -67,9 +86,21 @@ class Program:
         and a ``base`` argument (the draw's first id in a visibility buffer shared with other
         draws) can wait to be shaded (:meth:`parvo.Framebuffer.defer`); other stages are
         called during the draw.
+    order : ``"C"`` (default) or ``"F"``
+        The memory order of the ``(F, k)`` arrays a NumPy fragment shader gets, NumPy's
+        names: ``"C"``, each fragment's components together; ``"F"``, each component's
+        values together (planar). The values are the same. With ``"F"``, NumPy's
+        broadcasting of ``(F, 1)`` against ``(F, k)`` arrays, ``np.where`` and
+        ``np.c_`` run several times faster (the inner loop runs over fragments, not over
+        k components), and parvo's shader-side functions (``texture``, the lighting models,
+        ``normalize``, the derivatives) return Fortran-ordered arrays for Fortran-ordered
+        inputs. Mixing arrays of both orders in one expression is slow; and NumPy rounds a
+        few operations differently by order (matrix-vector products ``a @ v``,
+        ``np.vecdot``, sums over 8 or more components), so a shader using them may differ
+        in the last bits. A compiled (Numba) fragment shader's arrays are C-ordered.
     """
 
-    def __init__(self, vertex, fragment, qualifiers=None, compiled=None):
+    def __init__(self, vertex, fragment, qualifiers=None, compiled=None, order="C"):
         if not callable(vertex):
             raise ShaderError(f"vertex must be a callable (attributes, uniforms), got {vertex!r}")
         if not callable(fragment):
@@ -87,8 +118,16 @@ class Program:
                 raise StateError(
                     f"qualifiers[{name!r}]={q!r} is not accepted; use one of {QUALIFIERS}"
                 )
+        if order not in ORDERS:
+            raise StateError(f"order={order!r} is not accepted; use one of {ORDERS}")
+        if order == "F" and is_compiled(fragment):
+            raise ShaderError(
+                "order='F' is for NumPy fragment shaders; a compiled fragment shader's arrays "
+                "are C-ordered (leave order as 'C')"
+            )
         self.vertex = vertex
         self.fragment = fragment
+        self.order = order
         self.qualifiers = qualifiers
         self.compiled = compiled
         self.jit = is_compiled(fragment)  # a Numba fragment shader (parvo.jit)
@@ -100,4 +139,5 @@ class Program:
     def __repr__(self):
         v = getattr(self.vertex, "__name__", repr(self.vertex))
         f = getattr(self.fragment, "__name__", repr(self.fragment))
-        return f"Program(vertex={v}, fragment={f}, qualifiers={self.qualifiers})"
+        order = f", order={self.order!r}" if self.order != "C" else ""
+        return f"Program(vertex={v}, fragment={f}, qualifiers={self.qualifiers}{order})"

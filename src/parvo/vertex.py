@@ -35,10 +35,13 @@ class VaryingLayout:
     def width(self):
         return len(self.modes)
 
-    def planes(self, F):
+    def planes(self, F, planar=False):
         """Where column c of ``F`` fragments' varyings goes in one flat buffer of F K floats
-        in which each varying is a C-contiguous ``(F, width)`` block (see :meth:`split`):
-        fragment f's value at ``base[c] + f * step[c]``. Two (K,) int64 arrays."""
+        (see :meth:`split`): fragment f's value at ``base[c] + f * step[c]``. Two (K,) int64
+        arrays. Each varying is a C-contiguous ``(F, width)`` block, or with ``planar`` each
+        column is a plane of F values, so that a varying is a Fortran-ordered block."""
+        if planar:
+            return F * np.arange(self.width, dtype=np.int64), np.ones(self.width, np.int64)
         base = np.empty(self.width, np.int64)
         step = np.empty(self.width, np.int64)
         for _, s, w, _ in self.fields:
@@ -46,13 +49,18 @@ class VaryingLayout:
             step[s : s + w] = w
         return base, step
 
-    def split(self, flat, F):
-        """The varyings of a flat buffer laid out by :meth:`planes`: a dict of C-contiguous
-        ``(F,)`` / ``(F, k)`` arrays (views of ``flat``)."""
-        return {
-            name: flat[F * s : F * (s + 1)] if scalar else flat[F * s : F * (s + w)].reshape(F, w)
-            for name, s, w, scalar in self.fields
-        }
+    def split(self, flat, F, planar=False):
+        """The varyings of a flat buffer laid out by :meth:`planes`: a dict of ``(F,)`` /
+        ``(F, k)`` arrays (views of ``flat``), C-contiguous, or Fortran-ordered if
+        ``planar``."""
+        out = {}
+        for name, s, w, scalar in self.fields:
+            block = flat[F * s : F * (s + w)]
+            if scalar:
+                out[name] = block
+            else:
+                out[name] = block.reshape(w, F).T if planar else block.reshape(F, w)
+        return out
 
 
 @dataclass(frozen=True)

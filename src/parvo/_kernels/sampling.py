@@ -525,6 +525,40 @@ def _quads_in_lanes_serial(data, offs, ws_, hs_, levels, codes, params, border, 
                     out[f + m, c] = acc[m, c]
 
 
+@njit(cache=True, nogil=True)
+def sample_quads_planes_in_lanes(data, offs, ws_, hs_, levels, codes, params, border, uv, bias,
+                                 out):
+    """:func:`sample_quads_serial_in_lanes` with the samples in planes: ``uv`` (F, 2) float32
+    C-contiguous, ``out`` (4, F) float32, channel c of fragment f at out[c, f] (the transpose
+    of the (F, 4) result, Fortran-ordered). Each quad is sampled and stored as a compiled
+    stage's row is (:func:`sample_quads_packed_in_lanes`), its coordinates and samples in
+    registers. The same result."""
+    quads = uv.reshape((uv.shape[0] // 4, 4, 2))
+    _quads_in_planes(data, offs, ws_, hs_, levels, codes, params, quads, bias,
+                     np.empty((4, QUAD_BLOCK)), out)
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def _quads_in_planes(data, offs, ws_, hs_, levels, codes, params, uv, bias, lod, out):
+    # sample_quads_planes_in_lanes' loop, uv (F / 4, 4, 2) a quad a row, lod (4, QUAD_BLOCK)
+    # scratch: the levels of detail of QUAD_BLOCK quads, then their samples.
+    base, q = levels[0], levels[1]
+    nq = uv.shape[0]
+    for k0 in range(0, nq, QUAD_BLOCK):
+        n = min(QUAD_BLOCK, nq - k0)
+        _isotropic_lods(k0, n, uv, ws_[base], hs_[base], bias, params, lod)
+        for k in range(n):
+            d1, d2, f, _, two = select_levels(_final_lod(lod[0, k], bias, params), codes, base,
+                                              q)
+            if not two:
+                sample_pack_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uv, k0 + k, 15, out,
+                                   4 * (k0 + k))
+            else:
+                sample_pack_repeat2(data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
+                                    ws_[d2], hs_[d2], 1.0 * f, uv, k0 + k, 15, out,
+                                    4 * (k0 + k))
+
+
 @njit(cache=True, _nrt=False)
 def _sample_quad(g, data, offs, ws_, hs_, levels, codes, params, border, st, mode, grads, lods,
                  bias, max_aniso, qst, use, acc, out):

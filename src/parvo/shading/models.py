@@ -32,6 +32,7 @@ from .._kernels.lighting import light_rows, max0, pow32, pow_batch, pow_rows
 from .._kernels.vector import dot_rows, normalize_rows
 
 from ..errors import ShapeError, StateError
+from ..program import is_planar
 from .lights import DIRECTIONAL, SPOT, EyeLights, LightArrays
 
 __all__ = ["normalize", "dot", "reflect", "lambert", "phong", "blinn_phong", "SPECULAR_MODELS",
@@ -52,13 +53,18 @@ def normalize(v):
 
     Returns
     -------
-    same shape, float32
+    same shape, float32 (in the order of ``v``: C, or Fortran for a planar ``v``)
     """
     v = np.asarray(v, np.float32)
     if v.ndim == 2 and v.shape[0] > 0:
-        # One compiled pass (parvo._kernels.vector), the same arithmetic as below.
-        out = np.empty(v.shape, np.float32)
-        normalize_rows(np.ascontiguousarray(v), out)
+        # One compiled pass (parvo._kernels.vector), the same arithmetic as below; in the
+        # order of v, C or Fortran (a program of order "F").
+        if is_planar(v):
+            out = np.empty(v.shape, np.float32, order="F")
+            normalize_rows(v, out)
+        else:
+            out = np.empty(v.shape, np.float32)
+            normalize_rows(np.ascontiguousarray(v), out)
         return out
     length = np.sqrt((v * v).sum(axis=-1, keepdims=True))
     ok = length > _TINY
@@ -71,7 +77,10 @@ def dot(a, b):
     b = np.asarray(b, np.float32)
     if a.ndim == 2 and a.shape == b.shape and a.shape[0] > 0:
         out = np.empty(a.shape[0], np.float32)
-        dot_rows(np.ascontiguousarray(a), np.ascontiguousarray(b), out)
+        if is_planar(a):
+            dot_rows(a, np.asfortranarray(b), out)
+        else:
+            dot_rows(np.ascontiguousarray(a), np.ascontiguousarray(b), out)
         return out
     return (a * b).sum(axis=-1)
 
@@ -197,7 +206,8 @@ def lighting(lights, position, normal, shininess=32.0, specular_model="blinn_pho
         View vectors towards the eye at the origin (perspective), or all (0, 0, 1)
         (GL_LIGHT_MODEL_LOCAL_VIEWER false; right for orthographic views).
 
-    Returns
+    Returns (Fortran-ordered for Fortran-ordered positions, as a program of order "F" gives
+    them)
     -------
     diffuse : (F, 3) float32
         ``ambient + sum_i c_i f_i max(n . l_i, 0)``, to multiply by the base colour.
@@ -220,7 +230,11 @@ def lighting(lights, position, normal, shininess=32.0, specular_model="blinn_pho
     # Compiled (parvo._kernels.lighting): normalize n, then for each light l, its falloff f,
     # n . l and the specular term, summed as written above, stage by stage over the points.
     F = len(p)
-    D, S = np.empty((F, 3), np.float32), np.empty((F, 3), np.float32)
+    # In the order of the positions: C, or Fortran (a program of order "F").
+    order = "F" if is_planar(p) else "C"
+    if order == "F":
+        n = np.asfortranarray(n)
+    D, S = np.empty((F, 3), np.float32, order), np.empty((F, 3), np.float32, order)
     light_rows(p, n, *light_arrays(lights), np.ascontiguousarray(s), specular_model == "phong",
                bool(local_viewer), D, S)
     return D, S

@@ -8,7 +8,8 @@
     textureQueryLod(sampler, uv)        (level accessed, computed lambda), as GLSL's
 
 ``sampler`` is a :class:`parvo.Texture`; ``uv`` is (F, 2) with t = 0 the image's bottom row.
-Results are (F, 4) float32 RGBA. A non-finite coordinate samples (0, 0, 0, 0).
+Results are (F, 4) float32 RGBA (Fortran-ordered for Fortran-ordered coordinates, as a
+program of order "F" gives them). A non-finite coordinate samples (0, 0, 0, 0).
 
 ``texture``, ``textureLod``, ``textureGrad`` and ``textureSize`` also work inside a fragment
 shader compiled by Numba (:mod:`parvo.jit`), with the same results.
@@ -21,6 +22,7 @@ from numba.extending import overload
 from .._kernels import njit
 from .._kernels import sampling as _k
 from ..errors import ShapeError
+from ..program import in_order_of, is_planar
 from .texture import LaneSampler, Sampler, Texture
 
 __all__ = ["texture", "textureLod", "textureGrad", "texelFetch", "textureSize",
@@ -79,16 +81,22 @@ def texture(sampler, uv, bias=0.0):
     if np.ndim(bias) == 0 and _own_thread() and a.dtype in (np.float32, np.float64):
         # In a shader's chunk, which has a thread of its own: one bias for all, quad by quad
         # from the coordinates as they are, on this thread. The same result.
-        out = np.empty((len(a), 4), np.float32)
         arrays = sampler.sampler_arrays()
         # The usual mipmapped texture by the vector-lane filters alone: a kernel with less to
         # compile and faster to run.
-        kernel = (_k.sample_quads_serial_in_lanes if _k.filters_in_lanes(arrays)
-                  else _k.sample_quads_serial)
+        lanes = _k.filters_in_lanes(arrays)
+        if lanes and a.dtype == np.float32 and is_planar(a):
+            # Fortran-ordered coordinates (a program of order "F"): the samples in planes.
+            out = np.empty((4, len(a)), np.float32)
+            _k.sample_quads_planes_in_lanes(*arrays, np.ascontiguousarray(a), float(bias), out)
+            return out.T
+        out = np.empty((len(a), 4), np.float32)
+        kernel = _k.sample_quads_serial_in_lanes if lanes else _k.sample_quads_serial
         kernel(*arrays, np.ascontiguousarray(a), float(bias), out)
-        return out
+        return in_order_of(out, a)
     st = np.ascontiguousarray(a, dtype=np.float64)
-    return _run(sampler, st, 0, _NO_GRADS, _NONE, _per_fragment(bias, len(st), "texture", "bias"))
+    return in_order_of(_run(sampler, st, 0, _NO_GRADS, _NONE,
+                            _per_fragment(bias, len(st), "texture", "bias")), a)
 
 
 def _own_thread():
@@ -103,7 +111,7 @@ def textureLod(sampler, uv, lod):
     """GLSL ``textureLod``: sample with lambda_base = ``lod`` (a number or (F,))."""
     st = _check(sampler, uv, "textureLod")
     lods = _per_fragment(lod, len(st), "textureLod", "lod")
-    return _run(sampler, st, 2, _NO_GRADS, lods, np.zeros(len(st)))
+    return in_order_of(_run(sampler, st, 2, _NO_GRADS, lods, np.zeros(len(st))), uv)
 
 
 def textureGrad(sampler, uv, dPdx, dPdy):
@@ -114,7 +122,7 @@ def textureGrad(sampler, uv, dPdx, dPdy):
         raise ShapeError(f"textureGrad: dPdx and dPdy must have the shape of uv {st.shape}, "
                          f"got {gx.shape} and {gy.shape}")
     grads = np.ascontiguousarray(np.concatenate([gx, gy], axis=1))
-    return _run(sampler, st, 1, grads, _NONE, np.zeros(len(st)))
+    return in_order_of(_run(sampler, st, 1, grads, _NONE, np.zeros(len(st))), uv)
 
 
 def texelFetch(sampler, ij, lod=0):
@@ -139,7 +147,7 @@ def texelFetch(sampler, ij, lod=0):
     out = np.empty((len(a), 4), np.float32)
     in_lanes(_k.texel_fetch, data, offs[level], ws[level], hs[level],
              np.ascontiguousarray(a, dtype=np.int64), out)
-    return out
+    return in_order_of(out, a)
 
 
 def textureSize(sampler, lod=0):
@@ -166,7 +174,7 @@ def textureQueryLod(sampler, uv):
     s = sampler.state
     in_lanes(_k.query_lod, st, ws, hs, np.array([sampler.base_level, sampler.q], np.int64),
              s.codes(), s.params(), out)
-    return out
+    return in_order_of(out, uv)
 
 
 # The same functions inside a fragment shader compiled by Numba (see :mod:`parvo.jit`), where
