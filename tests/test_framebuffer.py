@@ -8,6 +8,7 @@ import pytest
 from PIL import Image
 
 import parvo
+from parvo import pipeline
 from parvo.framebuffer import MAX_SIZE, pixel_buffer
 
 
@@ -215,7 +216,8 @@ def test_a_shader_failing_after_writing_leaves_the_clear():
 
     full = np.array([[-1, -1, -0.5, 1], [3, -1, -0.5, 1], [-1, 3, -0.5, 1]], np.float32)
     program = parvo.Program(lambda v, u: {"gl_Position": v.p}, fails_later)
-    fb = parvo.Framebuffer(256, 200).clear((0.1, 0.2, 0.3, 0.4), 0.5)
+    rows = 8 * pipeline.CHUNK_QUADS // 256 + 8  # quads for more than two chunks
+    fb = parvo.Framebuffer(256, rows).clear((0.1, 0.2, 0.3, 0.4), 0.5)
     threads = parvo.get_num_threads()
     parvo.set_num_threads(1)  # chunks in order
     try:

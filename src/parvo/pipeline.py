@@ -32,8 +32,10 @@ from .vertex import check_attributes, run_vertex_shader
 
 __all__ = ["draw", "DrawStats", "set_num_threads", "get_num_threads"]
 
-# Quads shaded per fragment-shader call: 32k fragments, so a shader's temporaries stay in cache.
-CHUNK_QUADS = 8192
+# Quads shaded per fragment-shader call: 64k fragments. Each call costs a fixed time (the
+# shader's NumPy calls, the kernels' dispatch) that smaller chunks pay more often, more than
+# they gain from keeping the temporaries in the cache (docs/performance.md).
+CHUNK_QUADS = 16384
 # For a compiled shader in an opaque draw, whose chunks are looped over in compiled code
 # (_kernels.chunks): few enough for the chunk's inputs and the shader's arrays to stay in
 # the cache.
