@@ -517,3 +517,18 @@ def test_visible_quads_are_those_of_the_definition(shape):
     q = visible_quads(vis, setup)
     got = list(zip(q.tri.tolist(), q.qx.tolist(), q.qy.tolist(), q.mask.tolist()))
     assert got == _visible_quads_by_definition(vis, TILE)
+    # With the draw's bins, tiles without a triangle are skipped: empty every other tile
+    # (vis -1 there, as a draw's visibility leaves it) and give it no triangle.
+    ntiles = setup.ntx * setup.nty
+    tiles = np.arange(ntiles)
+    for t in tiles[1::2]:
+        ty, tx = divmod(t, setup.ntx)
+        vis[ty * TILE : (ty + 1) * TILE, tx * TILE : (tx + 1) * TILE] = -1
+    start = np.zeros(ntiles + 1, np.int64)
+    start[1:] = np.cumsum(tiles % 2 == 0)
+    q = visible_quads(vis, setup, start)
+    got = list(zip(q.tri.tolist(), q.qx.tolist(), q.qy.tolist(), q.mask.tolist()))
+    assert got == _visible_quads_by_definition(vis, TILE)
+    if ntiles > 1:
+        assert len(got) and all(((y // TILE) * setup.ntx + x // TILE) % 2 == 0
+                                for _, x, y, _ in got)

@@ -192,7 +192,7 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
             stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state)
             stats.path = "visibility"
             return stats
-        quads = visible_quads(vis, setup)
+        quads = visible_quads(vis, setup, setup.start)
         # A clear not yet written, when the draw writes every channel, is written after it,
         # where it covers nothing (and kept unwritten again if it fails): no colours to save.
         clear = None
@@ -303,8 +303,8 @@ def _kernels_after_visibility(program, stage):
         return list(getattr(stage, "kernels", list)())
     a, i64, i32, _, u8, f32, _, b = _types()
     lanes, color = (i64, i64), a(f32, 3)
-    tasks = [(raster.visible_quads, lanes + (a(i32, 2), i64, a(i64, 1), a(i64, 1), a(i32, 1),
-                                             a(i32, 1), a(u8, 1)))]
+    tasks = [(raster.visible_quads, lanes + (a(i32, 2), i64, a(i64, 1), a(i64, 1), a(i64, 1),
+                                             a(i32, 1), a(i32, 1), a(u8, 1)))]
     if not program.jit:
         from numba import types
 

@@ -471,7 +471,7 @@ def _covered_run(c0, c1, c2, d0, d1, d2, n):
 
 
 @njit(cache=True, nogil=True)
-def visible_quads(lane0, step, vis, ntx, offs, tri, qxs, qys, mask):
+def visible_quads(lane0, step, vis, ntx, start, offs, tri, qxs, qys, mask):
     """2x2 quads of the visibility buffer, one per (quad, triangle) pair, for tiles lane0,
     lane0 + step, ... (call it from ``step`` threads, lane0 = 0 .. step - 1; it releases the
     GIL), in two passes. With ``tri`` empty, offs[tile + 1] = the number of quads of each
@@ -480,9 +480,17 @@ def visible_quads(lane0, step, vis, ntx, offs, tri, qxs, qys, mask):
     pixel) and mask (Q,) uint8 (bit k set: pixel k of the quad shows the triangle;
     k = dx + 2 dy), tile by tile, each tile's blocks row by row, a block's quads in the order
     of their first pixel.
+
+    ``start`` (ntiles + 1,): the draw's bins (:func:`bin_triangles`), whose tiles without a
+    triangle show none in ``vis`` and are not read; empty: every tile is read.
     """
     count = tri.shape[0] == 0
+    binned = start.shape[0] > 0
     for tile in range(lane0, offs.shape[0] - 1, step):
+        if binned and start[tile + 1] == start[tile]:
+            if count:
+                offs[tile + 1] = 0
+            continue
         if count:
             offs[tile + 1] = _tile_quads(vis, tile, ntx, np.int64(0), tri, qxs, qys, mask)
         else:
