@@ -835,6 +835,14 @@ def test_texture_by_the_vector_lane_filters_is_the_general_kernel(min_filter):
             sampling.sample_quads_serial(*arrays, coords, bias, general)
             sampling.sample_quads_serial_in_lanes(*arrays, coords, bias, lanes)
             assert lanes.tobytes() == general.tobytes()
+            if coords.dtype == np.float32:
+                # The register paths, samples as rows and as planes.
+                rows, planes = np.empty((len(uv), 4), np.float32), np.empty((4, len(uv)),
+                                                                           np.float32)
+                sampling.sample_quads_rows_in_lanes(*arrays, coords, bias, rows)
+                sampling.sample_quads_planes_in_lanes(*arrays, coords, bias, planes)
+                assert rows.tobytes() == general.tobytes()
+                assert planes.T.tobytes() == general.tobytes()
     # What a compiled shader gets: a LaneSampler for this texture, a Sampler otherwise.
     assert type(tex.shader_sampler()).__name__ == "LaneSampler"
     clamped = parvo.Texture(img, mipmaps=True, min_filter=min_filter, wrap_s="clamp_to_edge")

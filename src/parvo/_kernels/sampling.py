@@ -18,7 +18,8 @@ import numpy as np
 from . import lane_span, njit
 from ..textures.state import MAX_TEXTURE_LOD_BIAS
 from .simd import (COORD_LIMIT, blend_quad_repeat, blend_quad_repeat2, blend_texel,
-                   blend_texels, pack_channels, sample_pack_repeat, sample_pack_repeat2)
+                   blend_texels, pack_channels, sample_pack_repeat, sample_pack_repeat2,
+                   sample_rows_repeat, sample_rows_repeat2)
 
 # Quads are handed to threads in blocks of BLOCK, block b to lane b mod LANES: the costly
 # quads (near a horizon, say) are spread over every thread instead of landing on one.
@@ -526,22 +527,33 @@ def _quads_in_lanes_serial(data, offs, ws_, hs_, levels, codes, params, border, 
 
 
 @njit(cache=True, nogil=True)
+def sample_quads_rows_in_lanes(data, offs, ws_, hs_, levels, codes, params, border, uv, bias,
+                               out):
+    """:func:`sample_quads_serial_in_lanes` for float32 coordinates ``uv`` (F, 2), C-contiguous:
+    each quad is sampled as a compiled stage's row is (:func:`sample_quads_packed_in_lanes`),
+    its coordinates and samples in registers, and its four samples stored as rows of ``out``
+    (F, 4) float32. The same result."""
+    _quads_in_registers(data, offs, ws_, hs_, levels, codes, params,
+                        uv.reshape((uv.shape[0] // 4, 4, 2)), bias, np.empty((4, QUAD_BLOCK)),
+                        out, True)
+
+
+@njit(cache=True, nogil=True)
 def sample_quads_planes_in_lanes(data, offs, ws_, hs_, levels, codes, params, border, uv, bias,
                                  out):
-    """:func:`sample_quads_serial_in_lanes` with the samples in planes: ``uv`` (F, 2) float32
-    C-contiguous, ``out`` (4, F) float32, channel c of fragment f at out[c, f] (the transpose
-    of the (F, 4) result, Fortran-ordered). Each quad is sampled and stored as a compiled
-    stage's row is (:func:`sample_quads_packed_in_lanes`), its coordinates and samples in
-    registers. The same result."""
-    quads = uv.reshape((uv.shape[0] // 4, 4, 2))
-    _quads_in_planes(data, offs, ws_, hs_, levels, codes, params, quads, bias,
-                     np.empty((4, QUAD_BLOCK)), out)
+    """:func:`sample_quads_rows_in_lanes` with the samples in planes: ``out`` (4, F) float32,
+    channel c of fragment f at out[c, f] (the transpose of the (F, 4) result,
+    Fortran-ordered). The same result."""
+    _quads_in_registers(data, offs, ws_, hs_, levels, codes, params,
+                        uv.reshape((uv.shape[0] // 4, 4, 2)), bias, np.empty((4, QUAD_BLOCK)),
+                        out, False)
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def _quads_in_planes(data, offs, ws_, hs_, levels, codes, params, uv, bias, lod, out):
-    # sample_quads_planes_in_lanes' loop, uv (F / 4, 4, 2) a quad a row, lod (4, QUAD_BLOCK)
-    # scratch: the levels of detail of QUAD_BLOCK quads, then their samples.
+def _quads_in_registers(data, offs, ws_, hs_, levels, codes, params, uv, bias, lod, out, rows):
+    # The loop of sample_quads_rows_in_lanes (``rows``) and sample_quads_planes_in_lanes, uv
+    # (F / 4, 4, 2) a quad a row, lod (4, QUAD_BLOCK) scratch: the levels of detail of
+    # QUAD_BLOCK quads, then their samples.
     base, q = levels[0], levels[1]
     nq = uv.shape[0]
     for k0 in range(0, nq, QUAD_BLOCK):
@@ -550,13 +562,20 @@ def _quads_in_planes(data, offs, ws_, hs_, levels, codes, params, uv, bias, lod,
         for k in range(n):
             d1, d2, f, _, two = select_levels(_final_lod(lod[0, k], bias, params), codes, base,
                                               q)
+            j = 4 * (k0 + k)
             if not two:
-                sample_pack_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uv, k0 + k, 15, out,
-                                   4 * (k0 + k))
+                if rows:
+                    sample_rows_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uv, k0 + k, out,
+                                       j)
+                else:
+                    sample_pack_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uv, k0 + k, 15,
+                                       out, j)
+            elif rows:
+                sample_rows_repeat2(data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
+                                    ws_[d2], hs_[d2], 1.0 * f, uv, k0 + k, out, j)
             else:
                 sample_pack_repeat2(data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
-                                    ws_[d2], hs_[d2], 1.0 * f, uv, k0 + k, 15, out,
-                                    4 * (k0 + k))
+                                    ws_[d2], hs_[d2], 1.0 * f, uv, k0 + k, 15, out, j)
 
 
 @njit(cache=True, _nrt=False)

@@ -96,6 +96,25 @@ def sample_pack_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, b
     pack_channels(acc, bits, out, at)
 
 
+def sample_rows_repeat(data, off, w, h, weight, uv, k, out, at):
+    """:func:`sample_pack_repeat` of all four fragments of quad k, each fragment's sample a
+    row: out[at + m] (``out`` (F, 4) float32) = fragment m's RGBA."""
+    st, use, acc = _quad_start(uv, k, 15)
+    blend_quad_repeat(acc, data, off, w, h, weight, st, use)
+    for m in range(4):
+        for c in range(4):
+            out[at + m, c] = np.float32(acc[m, c])
+
+
+def sample_rows_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, out, at):
+    """:func:`sample_rows_repeat` with the two levels of :func:`blend_quad_repeat2`."""
+    st, use, acc = _quad_start(uv, k, 15)
+    blend_quad_repeat2(acc, data, off, w, h, weight, off2, w2, h2, weight2, st, use)
+    for m in range(4):
+        for c in range(4):
+            out[at + m, c] = np.float32(acc[m, c])
+
+
 # A quad's four pixels are the lanes: pixel m is (qx + (m & 1), qy + (m >> 1)).
 
 def quad_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw):
@@ -363,6 +382,37 @@ def _sample_pack_codegen(context, builder, sig, args):
     stores."""
     data, *level_args, uv, k, bits, out, at = args
     data_t, *level_t, uv_t, k_t, bits_t, out_t, at_t = sig.args
+    _sample_quad_code(context, builder, data, data_t, level_args, level_t, uv, uv_t, k, k_t,
+                      _mask4(context, builder, bits, bits_t), _pack_rows, out, out_t, at, at_t)
+    return context.get_dummy_value()
+
+
+def _sample_rows_codegen(context, builder, sig, args):
+    """Code for :func:`sample_rows_repeat` and :func:`sample_rows_repeat2`: args data,
+    (off, w, h, weight) for each level, uv, k, out, at; each fragment's sample stored as
+    one row."""
+    data, *level_args, uv, k, out, at = args
+    data_t, *level_t, uv_t, k_t, out_t, at_t = sig.args
+    every = ir.Constant(ir.VectorType(ir.IntType(1), 4), [1] * 4)
+    _sample_quad_code(context, builder, data, data_t, level_args, level_t, uv, uv_t, k, k_t,
+                      every, _store_rows, out, out_t, at, at_t)
+    return context.get_dummy_value()
+
+
+def _store_rows(context, builder, rows, mask, out_t, out, at, at_t):
+    """out[at + m, :] = rows[m] (pixel m's four channels, <4 x float>) for the four pixels
+    (``mask``: all of them)."""
+    start = context.cast(builder, at, at_t, types.int64)
+    for m in range(4):
+        i = builder.add(start, ir.Constant(_I64, m))
+        builder.store(rows[m], _row(context, builder, out_t, out, i, types.int64, _F4),
+                      align=4)
+
+
+def _sample_quad_code(context, builder, data, data_t, level_args, level_t, uv, uv_t, k, k_t,
+                      covered, store, out, out_t, at, at_t):
+    # The body of _sample_pack_codegen and _sample_rows_codegen: quad k's samples where
+    # ``covered``, then store(context, builder, rows, covered, out_t, out, at, at_t).
     d8 = ir.VectorType(ir.DoubleType(), 8)
     a = context.make_array(uv_t)(context, builder, uv)
     zero = ir.Constant(_I64, 0)
@@ -374,7 +424,6 @@ def _sample_pack_codegen(context, builder, sig, args):
     s4, t4 = _st_lanes(builder, st8)
     # Finite where x - x is 0 (NaN for a NaN or an infinity).
     fin = [builder.fcmp_ordered("==", builder.fsub(c, c), zero4) for c in (s4, t4)]
-    covered = _mask4(context, builder, bits, bits_t)
     used = builder.and_(covered, builder.and_(fin[0], fin[1]))
     lo, hi = ir.Constant(_D4, [-COORD_LIMIT] * 4), ir.Constant(_D4, [COORD_LIMIT] * 4)
     lanes = []
@@ -391,8 +440,7 @@ def _sample_pack_codegen(context, builder, sig, args):
             ks, ws = _lane_parts(builder, texels, weights, m)
             builder.store(_add_texels(context, builder, zero4, data_t, data, ks, ws), sample)
         rows.append(builder.fptrunc(builder.load(sample), _F4))
-    _pack_rows(context, builder, rows, covered, out_t, out, at, at_t)
-    return context.get_dummy_value()
+    store(context, builder, rows, covered, out_t, out, at, at_t)
 
 
 def _repeat_arrays(acc, data, st, use):
@@ -437,6 +485,22 @@ def _sample_pack_repeat2(typingctx, data, off, w, h, weight, off2, w2, h2, weigh
         return None
     sig = types.void(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at)
     return sig, _sample_pack_codegen
+
+
+@intrinsic
+def _sample_rows_repeat(typingctx, data, off, w, h, weight, uv, k, out, at):
+    if not _sample_pack_arrays(data, uv, out):
+        return None
+    return types.void(data, off, w, h, weight, uv, k, out, at), _sample_rows_codegen
+
+
+@intrinsic
+def _sample_rows_repeat2(typingctx, data, off, w, h, weight, off2, w2, h2, weight2, uv, k, out,
+                         at):
+    if not _sample_pack_arrays(data, uv, out):
+        return None
+    sig = types.void(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, out, at)
+    return sig, _sample_rows_codegen
 
 
 @intrinsic
@@ -785,6 +849,23 @@ def _sample_pack_repeat2_overload(data, off, w, h, weight, off2, w2, h2, weight2
     def impl(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at):
         _sample_pack_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out,
                              at)
+
+    return impl
+
+
+@overload(sample_rows_repeat, inline="always")
+def _sample_rows_repeat_overload(data, off, w, h, weight, uv, k, out, at):
+    def impl(data, off, w, h, weight, uv, k, out, at):
+        _sample_rows_repeat(data, off, w, h, weight, uv, k, out, at)
+
+    return impl
+
+
+@overload(sample_rows_repeat2, inline="always")
+def _sample_rows_repeat2_overload(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, out,
+                                  at):
+    def impl(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, out, at):
+        _sample_rows_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, out, at)
 
     return impl
 
