@@ -840,7 +840,8 @@ def test_texture_by_the_vector_lane_filters_is_the_general_kernel(min_filter):
                 rows, planes = np.empty((len(uv), 4), np.float32), np.empty((4, len(uv)),
                                                                            np.float32)
                 sampling.sample_quads_rows_in_lanes(*arrays, coords, bias, rows)
-                sampling.sample_quads_planes_in_lanes(*arrays, coords, bias, planes)
+                sampling.sample_quads_planes_in_lanes(*arrays, np.ascontiguousarray(coords.T),
+                                                      bias, planes)
                 assert rows.tobytes() == general.tobytes()
                 assert planes.T.tobytes() == general.tobytes()
     # What a compiled shader gets: a LaneSampler for this texture, a Sampler otherwise.

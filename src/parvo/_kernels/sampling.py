@@ -19,7 +19,8 @@ from . import lane_span, njit
 from ..textures.state import MAX_TEXTURE_LOD_BIAS
 from .simd import (COORD_LIMIT, blend_quad_repeat, blend_quad_repeat2, blend_texel,
                    blend_texels, pack_channels, sample_pack_repeat, sample_pack_repeat2,
-                   sample_rows_repeat, sample_rows_repeat2)
+                   sample_planes_repeat, sample_planes_repeat2, sample_rows_repeat,
+                   sample_rows_repeat2)
 
 # Quads are handed to threads in blocks of BLOCK, block b to lane b mod LANES: the costly
 # quads (near a horizon, say) are spread over every thread instead of landing on one.
@@ -319,12 +320,29 @@ def _isotropic_lods(k0, n, uv, wb, hb, bias, params, lod):
     unbiased = params[0] + bias == 0.0
     for k in range(n):
         dsdx, dtdx, dsdy, dtdy = _differences(uv, k0 + k)
-        rx, ry = _axes(dsdx, dtdx, dsdy, dtdy, wb, hb)
-        rho = max(rx, ry)
-        if unbiased and rho <= 1.0:
-            lod[0, k] = 0.0
-        else:
-            lod[0, k] = math.log2(rho) if rho > 0 else -math.inf
+        lod[0, k] = _isotropic_lod(dsdx, dtdx, dsdy, dtdy, wb, hb, unbiased)
+
+
+@njit(cache=True, inline="always")
+def _isotropic_lods_planes(k0, n, uvp, wb, hb, bias, params, lod):
+    """:func:`_isotropic_lods` for coordinates in planes: uvp (2, F), s then t."""
+    unbiased = params[0] + bias == 0.0
+    for k in range(n):
+        j = 4 * (k0 + k)
+        s0, t0 = np.float64(uvp[0, j]), np.float64(uvp[1, j])
+        lod[0, k] = _isotropic_lod(np.float64(uvp[0, j + 1]) - s0, np.float64(uvp[1, j + 1]) - t0,
+                                   np.float64(uvp[0, j + 2]) - s0, np.float64(uvp[1, j + 2]) - t0,
+                                   wb, hb, unbiased)
+
+
+@njit(cache=True, inline="always")
+def _isotropic_lod(dsdx, dtdx, dsdy, dtdy, wb, hb, unbiased):
+    # One quad's lambda_base for _isotropic_lods (0 where magnified and unbiased).
+    rx, ry = _axes(dsdx, dtdx, dsdy, dtdy, wb, hb)
+    rho = max(rx, ry)
+    if unbiased and rho <= 1.0:
+        return 0.0
+    return math.log2(rho) if rho > 0 else -math.inf
 
 
 @njit(cache=True, inline="always")
@@ -533,27 +551,44 @@ def sample_quads_rows_in_lanes(data, offs, ws_, hs_, levels, codes, params, bord
     each quad is sampled as a compiled stage's row is (:func:`sample_quads_packed_in_lanes`),
     its coordinates and samples in registers, and its four samples stored as rows of ``out``
     (F, 4) float32. The same result."""
-    _quads_in_registers(data, offs, ws_, hs_, levels, codes, params,
-                        uv.reshape((uv.shape[0] // 4, 4, 2)), bias, np.empty((4, QUAD_BLOCK)),
-                        out, True)
+    _quads_in_rows(data, offs, ws_, hs_, levels, codes, params,
+                   uv.reshape((uv.shape[0] // 4, 4, 2)), bias, np.empty((4, QUAD_BLOCK)), out)
 
 
 @njit(cache=True, nogil=True)
-def sample_quads_planes_in_lanes(data, offs, ws_, hs_, levels, codes, params, border, uv, bias,
+def sample_quads_planes_in_lanes(data, offs, ws_, hs_, levels, codes, params, border, uvp, bias,
                                  out):
-    """:func:`sample_quads_rows_in_lanes` with the samples in planes: ``out`` (4, F) float32,
-    channel c of fragment f at out[c, f] (the transpose of the (F, 4) result,
+    """:func:`sample_quads_rows_in_lanes` in planes: the coordinates ``uvp`` (2, F) float32 (s,
+    then t: the transpose of a Fortran-ordered (F, 2) array), the samples ``out`` (4, F)
+    float32, channel c of fragment f at out[c, f] (the transpose of the (F, 4) result,
     Fortran-ordered). The same result."""
-    _quads_in_registers(data, offs, ws_, hs_, levels, codes, params,
-                        uv.reshape((uv.shape[0] // 4, 4, 2)), bias, np.empty((4, QUAD_BLOCK)),
-                        out, False)
+    _quads_in_planes(data, offs, ws_, hs_, levels, codes, params, uvp, bias,
+                     np.empty((4, QUAD_BLOCK)), out)
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def _quads_in_registers(data, offs, ws_, hs_, levels, codes, params, uv, bias, lod, out, rows):
-    # The loop of sample_quads_rows_in_lanes (``rows``) and sample_quads_planes_in_lanes, uv
-    # (F / 4, 4, 2) a quad a row, lod (4, QUAD_BLOCK) scratch: the levels of detail of
-    # QUAD_BLOCK quads, then their samples.
+def _quads_in_planes(data, offs, ws_, hs_, levels, codes, params, uvp, bias, lod, out):
+    # sample_quads_planes_in_lanes' loop, as _quads_in_rows' (uvp (2, F) planes).
+    base, q = levels[0], levels[1]
+    nq = uvp.shape[1] // 4
+    for k0 in range(0, nq, QUAD_BLOCK):
+        n = min(QUAD_BLOCK, nq - k0)
+        _isotropic_lods_planes(k0, n, uvp, ws_[base], hs_[base], bias, params, lod)
+        for k in range(n):
+            d1, d2, f, _, two = select_levels(_final_lod(lod[0, k], bias, params), codes, base,
+                                              q)
+            if not two:
+                sample_planes_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uvp, k0 + k, out,
+                                     4 * (k0 + k))
+            else:
+                sample_planes_repeat2(data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
+                                      ws_[d2], hs_[d2], 1.0 * f, uvp, k0 + k, out, 4 * (k0 + k))
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def _quads_in_rows(data, offs, ws_, hs_, levels, codes, params, uv, bias, lod, out):
+    # sample_quads_rows_in_lanes' loop, uv (F / 4, 4, 2) a quad a row, lod (4, QUAD_BLOCK)
+    # scratch: the levels of detail of QUAD_BLOCK quads, then their samples.
     base, q = levels[0], levels[1]
     nq = uv.shape[0]
     for k0 in range(0, nq, QUAD_BLOCK):
@@ -562,20 +597,12 @@ def _quads_in_registers(data, offs, ws_, hs_, levels, codes, params, uv, bias, l
         for k in range(n):
             d1, d2, f, _, two = select_levels(_final_lod(lod[0, k], bias, params), codes, base,
                                               q)
-            j = 4 * (k0 + k)
             if not two:
-                if rows:
-                    sample_rows_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uv, k0 + k, out,
-                                       j)
-                else:
-                    sample_pack_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uv, k0 + k, 15,
-                                       out, j)
-            elif rows:
-                sample_rows_repeat2(data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
-                                    ws_[d2], hs_[d2], 1.0 * f, uv, k0 + k, out, j)
+                sample_rows_repeat(data, offs[d1], ws_[d1], hs_[d1], 1.0, uv, k0 + k, out,
+                                   4 * (k0 + k))
             else:
-                sample_pack_repeat2(data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
-                                    ws_[d2], hs_[d2], 1.0 * f, uv, k0 + k, 15, out, j)
+                sample_rows_repeat2(data, offs[d1], ws_[d1], hs_[d1], 1.0 * (1 - f), offs[d2],
+                                    ws_[d2], hs_[d2], 1.0 * f, uv, k0 + k, out, 4 * (k0 + k))
 
 
 @njit(cache=True, _nrt=False)

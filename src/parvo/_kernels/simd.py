@@ -96,6 +96,26 @@ def sample_pack_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, b
     pack_channels(acc, bits, out, at)
 
 
+def _plane_quad(uvp, k):
+    # Quad k's coordinates from planes uvp (2, F) as the (1, 4, 2) array _quad_start reads.
+    q = np.empty((1, 4, 2), np.float32)
+    for m in range(4):
+        q[0, m, 0], q[0, m, 1] = uvp[0, 4 * k + m], uvp[1, 4 * k + m]
+    return q
+
+
+def sample_planes_repeat(data, off, w, h, weight, uvp, k, out, at):
+    """:func:`sample_pack_repeat` of all four fragments of quad k, its coordinates read from
+    planes: uvp (2, F) float32, s then t, fragment 4 k + m's at column 4 k + m."""
+    sample_pack_repeat(data, off, w, h, weight, _plane_quad(uvp, k), 0, 15, out, at)
+
+
+def sample_planes_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uvp, k, out, at):
+    """:func:`sample_planes_repeat` with the two levels of :func:`blend_quad_repeat2`."""
+    sample_pack_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, _plane_quad(uvp, k), 0,
+                        15, out, at)
+
+
 def sample_rows_repeat(data, off, w, h, weight, uv, k, out, at):
     """:func:`sample_pack_repeat` of all four fragments of quad k, each fragment's sample a
     row: out[at + m] (``out`` (F, 4) float32) = fragment m's RGBA."""
@@ -382,7 +402,8 @@ def _sample_pack_codegen(context, builder, sig, args):
     stores."""
     data, *level_args, uv, k, bits, out, at = args
     data_t, *level_t, uv_t, k_t, bits_t, out_t, at_t = sig.args
-    _sample_quad_code(context, builder, data, data_t, level_args, level_t, uv, uv_t, k, k_t,
+    _sample_quad_code(context, builder, data, data_t, level_args, level_t,
+                      _quad_st(context, builder, uv, uv_t, k, k_t),
                       _mask4(context, builder, bits, bits_t), _pack_rows, out, out_t, at, at_t)
     return context.get_dummy_value()
 
@@ -393,10 +414,31 @@ def _sample_rows_codegen(context, builder, sig, args):
     one row."""
     data, *level_args, uv, k, out, at = args
     data_t, *level_t, uv_t, k_t, out_t, at_t = sig.args
-    every = ir.Constant(ir.VectorType(ir.IntType(1), 4), [1] * 4)
-    _sample_quad_code(context, builder, data, data_t, level_args, level_t, uv, uv_t, k, k_t,
-                      every, _store_rows, out, out_t, at, at_t)
+    _sample_quad_code(context, builder, data, data_t, level_args, level_t,
+                      _quad_st(context, builder, uv, uv_t, k, k_t), _EVERY, _store_rows, out,
+                      out_t, at, at_t)
     return context.get_dummy_value()
+
+
+def _sample_planes_codegen(context, builder, sig, args):
+    """Code for :func:`sample_planes_repeat` and :func:`sample_planes_repeat2`: args data,
+    (off, w, h, weight) for each level, uvp, k, out, at; the coordinates read from planes
+    (uvp (2, F): s, t), the samples stored in planes (out (4, F))."""
+    data, *level_args, uvp, k, out, at = args
+    data_t, *level_t, uvp_t, k_t, out_t, at_t = sig.args
+    a = context.make_array(uvp_t)(context, builder, uvp)
+    j = builder.mul(context.cast(builder, k, k_t, types.int64), ir.Constant(_I64, 4))
+    lanes = []
+    for c in range(2):
+        ptr = cgutils.get_item_pointer(context, builder, uvp_t, a, [ir.Constant(_I64, c), j])
+        lanes.append(builder.fpext(builder.load(builder.bitcast(ptr, _F4.as_pointer()),
+                                                align=4), _D4))
+    _sample_quad_code(context, builder, data, data_t, level_args, level_t, lanes, _EVERY,
+                      _pack_rows, out, out_t, at, at_t)
+    return context.get_dummy_value()
+
+
+_EVERY = ir.Constant(ir.VectorType(ir.IntType(1), 4), [1] * 4)
 
 
 def _store_rows(context, builder, rows, mask, out_t, out, at, at_t):
@@ -409,10 +451,8 @@ def _store_rows(context, builder, rows, mask, out_t, out, at, at_t):
                       align=4)
 
 
-def _sample_quad_code(context, builder, data, data_t, level_args, level_t, uv, uv_t, k, k_t,
-                      covered, store, out, out_t, at, at_t):
-    # The body of _sample_pack_codegen and _sample_rows_codegen: quad k's samples where
-    # ``covered``, then store(context, builder, rows, covered, out_t, out, at, at_t).
+def _quad_st(context, builder, uv, uv_t, k, k_t):
+    """Quad k's s and t (uv (n, 4, 2) float32) as two <4 x double>."""
     d8 = ir.VectorType(ir.DoubleType(), 8)
     a = context.make_array(uv_t)(context, builder, uv)
     zero = ir.Constant(_I64, 0)
@@ -420,8 +460,16 @@ def _sample_quad_code(context, builder, data, data_t, level_args, level_t, uv, u
                                    [context.cast(builder, k, k_t, types.int64), zero, zero])
     st8 = builder.fpext(builder.load(builder.bitcast(
         ptr, ir.VectorType(ir.FloatType(), 8).as_pointer()), align=4), d8)
+    return _st_lanes(builder, st8)
+
+
+def _sample_quad_code(context, builder, data, data_t, level_args, level_t, st, covered, store,
+                      out, out_t, at, at_t):
+    # The body of the sample-and-store codegens: the quad's samples at its s and t (``st``,
+    # two <4 x double>) where ``covered``, then store(context, builder, rows, covered, out_t,
+    # out, at, at_t).
+    s4, t4 = st
     zero4 = ir.Constant(_D4, [0.0] * 4)
-    s4, t4 = _st_lanes(builder, st8)
     # Finite where x - x is 0 (NaN for a NaN or an infinity).
     fin = [builder.fcmp_ordered("==", builder.fsub(c, c), zero4) for c in (s4, t4)]
     used = builder.and_(covered, builder.and_(fin[0], fin[1]))
@@ -485,6 +533,26 @@ def _sample_pack_repeat2(typingctx, data, off, w, h, weight, off2, w2, h2, weigh
         return None
     sig = types.void(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at)
     return sig, _sample_pack_codegen
+
+
+def _sample_planes_arrays(data, uvp, out):
+    return _c2d(data, types.float32) and _c2d(out, types.float32) and _c2d(uvp, types.float32)
+
+
+@intrinsic
+def _sample_planes_repeat(typingctx, data, off, w, h, weight, uvp, k, out, at):
+    if not _sample_planes_arrays(data, uvp, out):
+        return None
+    return types.void(data, off, w, h, weight, uvp, k, out, at), _sample_planes_codegen
+
+
+@intrinsic
+def _sample_planes_repeat2(typingctx, data, off, w, h, weight, off2, w2, h2, weight2, uvp, k,
+                           out, at):
+    if not _sample_planes_arrays(data, uvp, out):
+        return None
+    sig = types.void(data, off, w, h, weight, off2, w2, h2, weight2, uvp, k, out, at)
+    return sig, _sample_planes_codegen
 
 
 @intrinsic
@@ -849,6 +917,24 @@ def _sample_pack_repeat2_overload(data, off, w, h, weight, off2, w2, h2, weight2
     def impl(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out, at):
         _sample_pack_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uv, k, bits, out,
                              at)
+
+    return impl
+
+
+@overload(sample_planes_repeat, inline="always")
+def _sample_planes_repeat_overload(data, off, w, h, weight, uvp, k, out, at):
+    def impl(data, off, w, h, weight, uvp, k, out, at):
+        _sample_planes_repeat(data, off, w, h, weight, uvp, k, out, at)
+
+    return impl
+
+
+@overload(sample_planes_repeat2, inline="always")
+def _sample_planes_repeat2_overload(data, off, w, h, weight, off2, w2, h2, weight2, uvp, k,
+                                    out, at):
+    def impl(data, off, w, h, weight, off2, w2, h2, weight2, uvp, k, out, at):
+        _sample_planes_repeat2(data, off, w, h, weight, off2, w2, h2, weight2, uvp, k, out,
+                               at)
 
     return impl
 

@@ -88,7 +88,7 @@ def texture(sampler, uv, bias=0.0):
         if lanes and a.dtype == np.float32 and is_planar(a):
             # Fortran-ordered coordinates (a program of order "F"): the samples in planes.
             out = np.empty((4, len(a)), np.float32)
-            _k.sample_quads_planes_in_lanes(*arrays, np.ascontiguousarray(a), float(bias), out)
+            _k.sample_quads_planes_in_lanes(*arrays, a.T, float(bias), out)
             return out.T
         out = np.empty((len(a), 4), np.float32)
         if lanes and a.dtype == np.float32:
