@@ -317,6 +317,31 @@ def light_rows(p, n, ambient, kind, position, to_light, spot_direction, color, a
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
+def light_planes(p, n, ambient, kind, position, to_light, spot_direction, color, attenuation,
+                 cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S):
+    """:func:`light_rows` for points given as planes: p, n (3, F) positions and normals (the
+    transposes of Fortran-ordered (F, 3) arrays; not changed); D, S (3, F) get the diffuse
+    and specular light. Blocks of ROWS points are copied plane by plane."""
+    F = p.shape[1]
+    B = max(min(F, ROWS), 1)
+    P, N = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
+    Db, Sb = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
+    T = np.empty((9, B), np.float32)
+    for f0 in range(0, F, B):
+        count = min(B, F - f0)
+        for c in range(3):
+            P[c, :count] = p[c, f0:f0 + count]
+            N[c, :count] = n[c, f0:f0 + count]
+        sb = shininess if shininess.shape[0] == 1 else shininess[f0:f0 + count]
+        light_batch(count, P, N, ambient, kind, position, to_light, spot_direction, color,
+                    attenuation, cos_cutoff, exponent, sb, phong_model, local_viewer, Db, Sb,
+                    T)
+        for c in range(3):
+            D[c, f0:f0 + count] = Db[c, :count]
+            S[c, f0:f0 + count] = Sb[c, :count]
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
 def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, color,
                attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
                threshold, D, S, T):

@@ -28,7 +28,7 @@ from numba.core import types
 from numba.extending import overload
 
 from .._kernels import njit
-from .._kernels.lighting import light_rows, max0, pow32, pow_batch, pow_rows
+from .._kernels.lighting import light_planes, light_rows, max0, pow32, pow_batch, pow_rows
 from .._kernels.vector import dot_rows, normalize_rows
 
 from ..errors import ShapeError, StateError
@@ -230,13 +230,16 @@ def lighting(lights, position, normal, shininess=32.0, specular_model="blinn_pho
     # Compiled (parvo._kernels.lighting): normalize n, then for each light l, its falloff f,
     # n . l and the specular term, summed as written above, stage by stage over the points.
     F = len(p)
-    # In the order of the positions: C, or Fortran (a program of order "F").
-    order = "F" if is_planar(p) else "C"
-    if order == "F":
-        n = np.asfortranarray(n)
-    D, S = np.empty((F, 3), np.float32, order), np.empty((F, 3), np.float32, order)
-    light_rows(p, n, *light_arrays(lights), np.ascontiguousarray(s), specular_model == "phong",
-               bool(local_viewer), D, S)
+    phong, local = specular_model == "phong", bool(local_viewer)
+    if is_planar(p):
+        # In the order of the positions: Fortran (a program of order "F"), read and written
+        # as planes.
+        D, S = np.empty((F, 3), np.float32, "F"), np.empty((F, 3), np.float32, "F")
+        light_planes(p.T, np.asfortranarray(n).T, *light_arrays(lights),
+                     np.ascontiguousarray(s), phong, local, D.T, S.T)
+        return D, S
+    D, S = np.empty((F, 3), np.float32), np.empty((F, 3), np.float32)
+    light_rows(p, n, *light_arrays(lights), np.ascontiguousarray(s), phong, local, D, S)
     return D, S
 
 
