@@ -295,25 +295,8 @@ def light_rows(p, n, ambient, kind, position, to_light, spot_direction, color, a
     The points go through light_batch a block of ROWS at a time, copied into its (3, ROWS)
     layout and back, so nothing of the size of F is transposed or allocated.
     """
-    F = p.shape[0]
-    B = max(min(F, ROWS), 1)
-    P, N = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
-    Db, Sb = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
-    T = np.empty((9, B), np.float32)
-    for f0 in range(0, F, B):
-        count = min(B, F - f0)
-        for i in range(count):
-            for c in range(3):
-                P[c, i] = p[f0 + i, c]
-                N[c, i] = n[f0 + i, c]
-        sb = shininess if shininess.shape[0] == 1 else shininess[f0:f0 + count]
-        light_batch(count, P, N, ambient, kind, position, to_light, spot_direction, color,
-                    attenuation, cos_cutoff, exponent, sb, phong_model, local_viewer, Db, Sb,
-                    T)
-        for i in range(count):
-            for c in range(3):
-                D[f0 + i, c] = Db[c, i]
-                S[f0 + i, c] = Sb[c, i]
+    _light_blocks(p, n, ambient, kind, position, to_light, spot_direction, color, attenuation,
+                  cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S, False)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -322,7 +305,15 @@ def light_planes(p, n, ambient, kind, position, to_light, spot_direction, color,
     """:func:`light_rows` for points given as planes: p, n (3, F) positions and normals (the
     transposes of Fortran-ordered (F, 3) arrays; not changed); D, S (3, F) get the diffuse
     and specular light. Blocks of ROWS points are copied plane by plane."""
-    F = p.shape[1]
+    _light_blocks(p, n, ambient, kind, position, to_light, spot_direction, color, attenuation,
+                  cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S, True)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _light_blocks(p, n, ambient, kind, position, to_light, spot_direction, color, attenuation,
+                  cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S, planes):
+    # light_rows (p, n, D, S (F, 3)) and light_planes (``planes``: (3, F)).
+    F = p.shape[1] if planes else p.shape[0]
     B = max(min(F, ROWS), 1)
     P, N = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
     Db, Sb = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
@@ -330,15 +321,25 @@ def light_planes(p, n, ambient, kind, position, to_light, spot_direction, color,
     for f0 in range(0, F, B):
         count = min(B, F - f0)
         for c in range(3):
-            P[c, :count] = p[c, f0:f0 + count]
-            N[c, :count] = n[c, f0:f0 + count]
+            if planes:
+                P[c, :count] = p[c, f0:f0 + count]
+                N[c, :count] = n[c, f0:f0 + count]
+            else:
+                for i in range(count):
+                    P[c, i] = p[f0 + i, c]
+                    N[c, i] = n[f0 + i, c]
         sb = shininess if shininess.shape[0] == 1 else shininess[f0:f0 + count]
         light_batch(count, P, N, ambient, kind, position, to_light, spot_direction, color,
                     attenuation, cos_cutoff, exponent, sb, phong_model, local_viewer, Db, Sb,
                     T)
         for c in range(3):
-            D[c, f0:f0 + count] = Db[c, :count]
-            S[c, f0:f0 + count] = Sb[c, :count]
+            if planes:
+                D[c, f0:f0 + count] = Db[c, :count]
+                S[c, f0:f0 + count] = Sb[c, :count]
+            else:
+                for i in range(count):
+                    D[f0 + i, c] = Db[c, i]
+                    S[f0 + i, c] = Sb[c, i]
 
 
 @njit(cache=True, error_model="numpy", nogil=True)

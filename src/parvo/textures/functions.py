@@ -226,20 +226,12 @@ def _texture_jit(sampler, uv, bias=0.0):
 
     # A LaneSampler's texture takes the vector-lane filters alone (as from NumPy), in
     # registers for float32 coordinates.
-    lanes = sampler.instance_class is LaneSampler
-    if lanes and isinstance(uv, types.Array) and uv.dtype == types.float32 \
-            and uv.layout == "C":
-        def in_registers(sampler, uv, bias=0.0):
-            _check_quads(uv)
-            if uv.shape[1] != 2:
-                raise ValueError("texture functions: coordinates must be an (F, 2) array")
-            out = np.empty((uv.shape[0], 4), np.float32)
-            s = sampler
-            _k.sample_quads_rows_in_lanes(s.data, s.offs, s.ws, s.hs, s.levels, s.codes,
-                                          s.params, s.border, uv, np.float64(bias), out)
-            return out
-        return in_registers
-    kernel = _k.sample_quads_serial_in_lanes if lanes else _k.sample_quads_serial
+    if sampler.instance_class is not LaneSampler:
+        kernel = _k.sample_quads_serial
+    elif isinstance(uv, types.Array) and uv.dtype == types.float32 and uv.layout == "C":
+        kernel = _k.sample_quads_rows_in_lanes
+    else:
+        kernel = _k.sample_quads_serial_in_lanes
 
     def one_bias(sampler, uv, bias=0.0):
         # One bias for every fragment: quad by quad, reading uv as it is.
