@@ -1,6 +1,7 @@
 """Draws whose shading waits (Framebuffer.defer): the same images as draws shaded at once,
 and no fragment shaded that a later draw covers."""
 
+import gc
 import numpy as np
 import pytest
 
@@ -110,13 +111,19 @@ def test_reading_or_clearing_the_colours_shades_the_waiting_draws():
 def test_each_frame_reuses_the_setup_arrays_of_the_draws_that_waited():
     # The waiting draws keep their setup until they are shaded; the next frame's draws take
     # the same sets, rather than fresh memory.
+    # (Sets still held by earlier tests' draws, whose framebuffers live on, stay busy.)
     material = Material(base_color=(0.8, 0.5, 0.3, 1.0))
+    gc.collect()
+    held = {id(s) for s in rasterization._Spare._local.__dict__.get("kept", []) if s.busy}
     _render([programs.phong] * 3, material)[0].to_array()
+    gc.collect()
     kept = list(rasterization._Spare._local.kept)
     _render([programs.phong] * 3, material)[0].to_array()
+    gc.collect()
     assert rasterization._Spare._local.kept == kept
     assert len(kept) <= rasterization._Spare.KEPT
-    assert not any(s.busy for s in kept)
+    assert not any(s.busy for s in kept if id(s) not in held)
+    assert len(held) < len(kept)  # this test's frames used sets of their own
 
 
 def test_a_uniform_array_changed_after_a_draw_does_not_change_it():

@@ -328,19 +328,37 @@ class Texture:
     def sampler_arrays(self):
         """What the filtering kernels take, a :data:`Sampler`: data, offs, ws, hs
         (:meth:`packed`), levels (base_level, q), the sampler's codes and params, and the
-        border colour."""
+        border colour. Kept until the levels or the parameters change (a shader calls it
+        once a chunk)."""
+        key = (self.base_level, self.max_level, self.state, self.channels)
+        kept = self.__dict__.get("_sampler")
+        if kept is not None and kept[0] == key and kept[1] is self._packed:
+            return kept[2]
         self._check_complete()
-        data, offs, ws, hs = self.packed()
-        return Sampler(data, offs, ws, hs, np.array([self.base_level, self.q], np.int64),
-                       self.state.codes(), self.state.params(), self.border())
+        data, offs, ws, hs = packed = self.packed()
+        arrays = Sampler(data, offs, ws, hs, np.array([self.base_level, self.q], np.int64),
+                         self.state.codes(), self.state.params(), self.border())
+        self._sampler = (key, packed, arrays, None)
+        return arrays
+
+    def in_lanes(self):
+        """Whether every sample takes the vector-lane filters
+        (:func:`parvo._kernels.sampling.filters_in_lanes` of :meth:`sampler_arrays`), kept
+        with them."""
+        from .._kernels.sampling import filters_in_lanes  # (the kernels import this package)
+
+        arrays = self.sampler_arrays()
+        key, packed, _, lanes = self._sampler
+        if lanes is None:
+            lanes = filters_in_lanes(arrays)
+            self._sampler = (key, packed, arrays, lanes)
+        return lanes
 
     def shader_sampler(self):
         """:meth:`sampler_arrays` for a compiled shader: a :data:`LaneSampler` where every
         sample takes the vector-lane filters, else the :data:`Sampler`."""
-        from .._kernels.sampling import filters_in_lanes  # (the kernels import this package)
-
         arrays = self.sampler_arrays()
-        return LaneSampler(*arrays) if filters_in_lanes(arrays) else arrays
+        return LaneSampler(*arrays) if self.in_lanes() else arrays
 
     def __repr__(self):
         return (f"Texture({self.width}x{self.height}, {self.channels} channels, "
