@@ -848,3 +848,31 @@ def test_texture_by_the_vector_lane_filters_is_the_general_kernel(min_filter):
     assert type(tex.shader_sampler()).__name__ == "LaneSampler"
     clamped = parvo.Texture(img, mipmaps=True, min_filter=min_filter, wrap_s="clamp_to_edge")
     assert type(clamped.shader_sampler()).__name__ == "Sampler"
+
+
+def test_a_texture_samples_its_new_levels_and_parameters_after_a_change():
+    # sampler_arrays() is kept from call to call; a change of levels or parameters must show.
+    rng = np.random.default_rng(21)
+    img = rng.integers(0, 256, (16, 16, 4), dtype=np.uint8)
+    uv = np.array([[0.3, 0.3], [0.39, 0.3], [0.3, 0.39], [0.39, 0.39]], np.float32)  # levels 0, 1
+
+    def fresh(**kw):
+        t = parvo.Texture(img, mipmaps=True, min_filter="linear_mipmap_linear")
+        for level, image in kw.pop("levels", {}).items():
+            t.set_level(level, image)
+        return parvo.texture(t.with_params(**kw), uv) if kw else parvo.texture(t, uv)
+
+    tex = parvo.Texture(img, mipmaps=True, min_filter="linear_mipmap_linear")
+    before = parvo.texture(tex, uv)
+    assert tex.sampler_arrays() is tex.sampler_arrays()
+    level1 = np.full((8, 8, 4), 255, np.uint8)
+    tex.set_level(1, level1)
+    after = parvo.texture(tex, uv)
+    assert not np.array_equal(before, after)
+    assert np.array_equal(after, fresh(levels={1: level1}))
+    biased = tex.with_params(lod_bias=1.5)
+    assert np.array_equal(parvo.texture(biased, uv), fresh(levels={1: level1}, lod_bias=1.5))
+    tex.base_level = 1
+    assert tex.sampler_arrays().levels[0] == 1
+    tex.generate_mipmaps()
+    assert np.array_equal(parvo.texture(tex.with_params(base_level=0), uv), before)
