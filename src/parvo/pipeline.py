@@ -672,7 +672,7 @@ def _shade(ctx, quads, covered, emit, stop=None, coords=True):
                                     serial=threads > 1, coords=eager, planar=planar)
         front, ids = quad_primitives(setup, quads, q0, q1, clipped.source)
         if planar:
-            frag_coord = partial(_fortran, coord) if eager else partial(
+            frag_coord = partial(np.asfortranarray, coord) if eager else partial(
                 _fortran_coords, setup, quads, q0, q1)
         else:
             frag_coord = coord if eager else partial(frag_coords, setup, quads, q0, q1)
@@ -689,10 +689,6 @@ def _shade(ctx, quads, covered, emit, stop=None, coords=True):
     starts = range(0, len(quads), CHUNK_QUADS)
     threads = _shader_threads(len(starts), program)  # read by shade()
     _each(chunk, starts, threads)
-
-
-def _fortran(a):
-    return np.asfortranarray(a)
 
 
 def _fortran_coords(setup, quads, q0, q1):

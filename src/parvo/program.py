@@ -94,10 +94,12 @@ class Program:
         ``np.c_`` run several times faster (the inner loop runs over fragments, not over
         k components), and parvo's shader-side functions (``texture``, the lighting models,
         ``normalize``, the derivatives) return Fortran-ordered arrays for Fortran-ordered
-        inputs. Mixing arrays of both orders in one expression is slow; and NumPy rounds a
-        few operations differently by order (matrix-vector products ``a @ v``,
-        ``np.vecdot``, sums over 8 or more components), so a shader using them may differ
-        in the last bits. A compiled (Numba) fragment shader's arrays are C-ordered.
+        inputs. An expression mixing the two orders is slow (``c * f`` takes 12 times as
+        long as ``f * f`` for 64k rows of 3), and an array the shader builds itself with
+        ``np.stack(..., -1)`` is C-ordered. NumPy rounds a few operations differently by
+        order (matrix-vector products ``a @ v``, ``np.vecdot``, sums over 8 or more
+        components), so a shader using them may differ in the last bits. A compiled
+        (Numba) fragment shader's arrays are C-ordered.
     """
 
     def __init__(self, vertex, fragment, qualifiers=None, compiled=None, order="C"):
