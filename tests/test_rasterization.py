@@ -513,22 +513,23 @@ def test_visible_quads_are_those_of_the_definition(shape):
     vis = rng.integers(-1, 4, shape).astype(np.int32)
     vis[: shape[0] // 2] = np.repeat(rng.integers(-1, 3, (shape[0] // 2, 1)), shape[1], axis=1)
     H, W = shape
-    setup = SimpleNamespace(ntx=-(-W // TILE), nty=-(-H // TILE))
+    ntx, nty = -(-W // TILE), -(-H // TILE)
+    tiles = np.arange(ntx * nty)
+    # Bins with a triangle in every tile: every tile is read.
+    setup = SimpleNamespace(ntx=ntx, nty=nty, start=np.arange(len(tiles) + 1, dtype=np.int64))
     q = visible_quads(vis, setup)
     got = list(zip(q.tri.tolist(), q.qx.tolist(), q.qy.tolist(), q.mask.tolist()))
     assert got == _visible_quads_by_definition(vis, TILE)
-    # With the draw's bins, tiles without a triangle are skipped: empty every other tile
-    # (vis -1 there, as a draw's visibility leaves it) and give it no triangle.
-    ntiles = setup.ntx * setup.nty
-    tiles = np.arange(ntiles)
+    # Tiles where the draw binned no triangle are skipped: empty every other tile (vis -1
+    # there, as a draw's visibility leaves it) and give it no triangle.
     for t in tiles[1::2]:
-        ty, tx = divmod(t, setup.ntx)
+        ty, tx = divmod(t, ntx)
         vis[ty * TILE : (ty + 1) * TILE, tx * TILE : (tx + 1) * TILE] = -1
-    start = np.zeros(ntiles + 1, np.int64)
-    start[1:] = np.cumsum(tiles % 2 == 0)
-    q = visible_quads(vis, setup, start)
+    setup.start = np.zeros(len(tiles) + 1, np.int64)
+    setup.start[1:] = np.cumsum(tiles % 2 == 0)
+    q = visible_quads(vis, setup)
     got = list(zip(q.tri.tolist(), q.qx.tolist(), q.qy.tolist(), q.mask.tolist()))
     assert got == _visible_quads_by_definition(vis, TILE)
-    if ntiles > 1:
+    if len(tiles) > 1:
         assert len(got) and all(((y // TILE) * setup.ntx + x // TILE) % 2 == 0
                                 for _, x, y, _ in got)

@@ -192,7 +192,7 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
             stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state)
             stats.path = "visibility"
             return stats
-        quads = visible_quads(vis, setup, setup.start)
+        quads = visible_quads(vis, setup)
         # A clear not yet written, when the draw writes every channel, is written after it,
         # where it covers nothing (and kept unwritten again if it fails): no colours to save.
         clear = None

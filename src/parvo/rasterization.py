@@ -217,12 +217,10 @@ def quad_primitives(setup, quads, q0, q1, source):
     return front, ids
 
 
-def visible_quads(vis, setup, start=None):
-    """Quads of a visibility buffer: one per (2x2 block, triangle seen in it). ``start``: the
-    draw's bins (``setup.start``), whose empty tiles show no triangle in ``vis`` (a draw's
-    own buffer) and are skipped; None reads every tile."""
-    bins = np.zeros(0, np.int64) if start is None else start
-    return _quads_of_tiles(_k.visible_quads, setup, vis, setup.ntx, bins)
+def visible_quads(vis, setup):
+    """Quads of a draw's own visibility buffer: one per (2x2 block, triangle seen in it).
+    Tiles where setup binned no triangle (``setup.start``) show none and are not read."""
+    return _quads_of_tiles(_k.visible_quads, setup, vis, setup.ntx, setup.start)
 
 
 def rasterize(setup):

@@ -482,12 +482,11 @@ def visible_quads(lane0, step, vis, ntx, start, offs, tri, qxs, qys, mask):
     of their first pixel.
 
     ``start`` (ntiles + 1,): the draw's bins (:func:`bin_triangles`), whose tiles without a
-    triangle show none in ``vis`` and are not read; empty: every tile is read.
+    triangle show none in ``vis`` and are not read.
     """
     count = tri.shape[0] == 0
-    binned = start.shape[0] > 0
     for tile in range(lane0, offs.shape[0] - 1, step):
-        if binned and start[tile + 1] == start[tile]:
+        if start[tile + 1] == start[tile]:
             if count:
                 offs[tile + 1] = 0
             continue

@@ -206,9 +206,10 @@ def lighting(lights, position, normal, shininess=32.0, specular_model="blinn_pho
         View vectors towards the eye at the origin (perspective), or all (0, 0, 1)
         (GL_LIGHT_MODEL_LOCAL_VIEWER false; right for orthographic views).
 
-    Returns (Fortran-ordered for Fortran-ordered positions, as a program of order "F" gives
-    them)
+    Returns
     -------
+    Both Fortran-ordered for Fortran-ordered positions (as a program of order "F" gives them).
+
     diffuse : (F, 3) float32
         ``ambient + sum_i c_i f_i max(n . l_i, 0)``, to multiply by the base colour.
     specular : (F, 3) float32

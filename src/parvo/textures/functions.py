@@ -84,7 +84,7 @@ def texture(sampler, uv, bias=0.0):
         arrays = sampler.sampler_arrays()
         # The usual mipmapped texture by the vector-lane filters alone: a kernel with less to
         # compile and faster to run.
-        lanes = sampler.in_lanes()
+        lanes = sampler.takes_lane_filters()
         if lanes and a.dtype == np.float32 and is_planar(a):
             # Fortran-ordered coordinates (a program of order "F"): the samples in planes.
             out = np.empty((4, len(a)), np.float32)

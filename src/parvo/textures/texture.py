@@ -145,6 +145,7 @@ class Texture:
         level0, self.channels = _as_level(image, "image")
         self._levels = [level0]
         self._packed = None
+        self._sampler = None  # (key, packed, sampler_arrays(), takes_lane_filters() or None)
         if mipmaps not in (False, True, "srgb"):
             raise StateError(f"mipmaps must be False, True or 'srgb', got {mipmaps!r}")
         if mipmaps:
@@ -331,7 +332,7 @@ class Texture:
         border colour. Kept until the levels or the parameters change (a shader calls it
         once a chunk)."""
         key = (self.base_level, self.max_level, self.state, self.channels)
-        kept = self.__dict__.get("_sampler")
+        kept = self._sampler
         if kept is not None and kept[0] == key and kept[1] is self._packed:
             return kept[2]
         self._check_complete()
@@ -341,7 +342,7 @@ class Texture:
         self._sampler = (key, packed, arrays, None)
         return arrays
 
-    def in_lanes(self):
+    def takes_lane_filters(self):
         """Whether every sample takes the vector-lane filters
         (:func:`parvo._kernels.sampling.filters_in_lanes` of :meth:`sampler_arrays`), kept
         with them."""
@@ -358,7 +359,7 @@ class Texture:
         """:meth:`sampler_arrays` for a compiled shader: a :data:`LaneSampler` where every
         sample takes the vector-lane filters, else the :data:`Sampler`."""
         arrays = self.sampler_arrays()
-        return LaneSampler(*arrays) if self.in_lanes() else arrays
+        return LaneSampler(*arrays) if self.takes_lane_filters() else arrays
 
     def __repr__(self):
         return (f"Texture({self.width}x{self.height}, {self.channels} channels, "
