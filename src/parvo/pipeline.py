@@ -377,7 +377,7 @@ def _chunk_loop_kernels(program, u, fragments):
     kernel = chunks.shade_chunks if shader.cached else chunks.shade_chunks_uncached
     frags = typeof(fragments)
     sig = ((shader.type, frags, frags, a(f32, 1), a(f32, 1), a(i64, 1), a(i64, 1), a(i64, 1),
-            typeof(u), i64, i64, i64)
+            typeof(u), a(i64, 1), i64)
            + (a(i64, 1), a(i32, 1), a(i32, 1), a(u8, 1))  # the quads
            + (a(f64, 2), a(f64, 2), a(i64, 2), a(f64, 2), a(i64, 1))  # Z, IW, vid, bary, prov
            + (a(f32, 2), a(i8, 1), a(b, 1), a(i64, 1), a(i64, 1))  # varyings ... source
@@ -466,6 +466,7 @@ def _shade_visible_compiled(ctx, quads, framebuffer, state, save):
     old = np.empty((4 * nq if save else 0, 4), np.float32)
     written = np.zeros(nchunks, np.bool_)
     status = np.zeros(4, np.int64)
+    claims = np.zeros(1, np.int64)
     s = setup
 
     shader = _chunks.Shader(program.fragment)
@@ -473,8 +474,8 @@ def _shade_visible_compiled(ctx, quads, framebuffer, state, save):
 
     def run(lane):
         full, flat, base = lanes[lane]
-        kernel(shader, full, tail[0], flat, tail[1], base, tail[2], step, u, lane, threads,
-               chunk, quads.tri, quads.qx, quads.qy, quads.mask, s.Z, s.IW, s.vid, s.bary, s.prov,
+        kernel(shader, full, tail[0], flat, tail[1], base, tail[2], step, u, claims, chunk,
+               quads.tri, quads.qx, quads.qy, quads.mask, s.Z, s.IW, s.vid, s.bary, s.prov,
                clipped.varyings, layout.modes, s.front, s.src, source, framebuffer.color, old,
                state.color_mask, written, status)
 

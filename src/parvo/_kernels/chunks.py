@@ -25,7 +25,7 @@ from numba import types
 from numba.extending import (NativeValue, models, overload, register_model, typeof_impl,
                              unbox)
 
-from . import njit
+from . import claim, njit
 from .interp import interpolate_quads
 from .ops import _clamp01
 from .raster import quad_primitives
@@ -117,10 +117,12 @@ def _call_shader_typer(shader, f, u):
 
 
 def _shade_chunks(shader, full, tail, flat_full, flat_tail, base_full, base_tail, step, u,
-                 lane0, lanes, chunk, qtri, qx, qy, qmask, Z, IW, vid, bary, prov, var, modes,
+                 claims, chunk, qtri, qx, qy, qmask, Z, IW, vid, bary, prov, var, modes,
                  front, src, source, color, old, cmask, written, status):
-    """Shade chunks lane0, lane0 + lanes, ... of ``chunk`` quads each with the
-    :class:`Shader` ``shader`` and write their covered fragments into ``color``.
+    """Shade chunks of ``chunk`` quads each with the :class:`Shader` ``shader`` and write
+    their covered fragments into ``color``: the next chunk not yet taken, until none is left
+    (:func:`claim` on ``claims``, (1,) int64 zero, shared by the threads that call it, so
+    that none waits on another's costlier chunks).
 
     ``full`` is the shader's input tuple for a whole chunk, ``tail`` for the last one when
     it is shorter: their varyings are views of ``flat_full`` / ``flat_tail``, laid out by
@@ -137,8 +139,10 @@ def _shade_chunks(shader, full, tail, flat_full, flat_tail, base_full, base_tail
     nq = qtri.shape[0]
     H, W = color.shape[0], color.shape[1]
     keep = old.shape[0] > 0
-    for ci in range(lane0, (nq + chunk - 1) // chunk, lanes):
-        if status[0] != DONE:
+    nchunks = (nq + chunk - 1) // chunk
+    while True:
+        ci = claim(claims)
+        if ci >= nchunks or status[0] != DONE:
             return
         q0 = ci * chunk
         q1 = min(q0 + chunk, nq)
