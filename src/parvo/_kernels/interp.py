@@ -32,9 +32,57 @@ def interpolate_quads(lane0, lanes, qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov
     interpolated together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
     """
     n = q1 - q0
+    # Every column smooth (the usual case), and each in a plane of its own (step 1): loops
+    # without the per-column branches, which cost more than the columns' arithmetic.
+    smooth, unit = True, True
+    for c in range(var.shape[1]):
+        smooth = smooth and modes[c] == 0
+        unit = unit and step[c] == 1
     for b in range(lane0, (n + BLOCK - 1) // BLOCK, lanes):
-        _interpolate_run(b * BLOCK, min(n, (b + 1) * BLOCK), qtri, qx, qy, q0, Z, IW, vid, bary,
-                         prov, var, modes, base, step, out_var, out_coord)
+        i0, i1 = b * BLOCK, min(n, (b + 1) * BLOCK)
+        if not smooth:
+            _interpolate_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base,
+                             step, out_var, out_coord)
+        elif unit:
+            _smooth_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, var, base, step, out_var,
+                        out_coord, True)
+        else:
+            _smooth_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, var, base, step, out_var,
+                        out_coord, False)
+
+
+@njit(cache=True, inline="always")
+def _smooth_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, var, base, step, out_var, out_coord,
+                unit):
+    # _interpolate_run when every column is smooth; ``unit`` (a constant at each call): every
+    # step is 1.
+    pw = np.empty((3, 4))
+    if out_coord.shape[0]:
+        for i in range(i0, i1):
+            t = qtri[q0 + i]
+            quad_coords(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], bary[t, 5],
+                        IW[t, 0], IW[t, 1], IW[t, 2], Z[t, 0], Z[t, 1], Z[t, 2], qx[q0 + i],
+                        qy[q0 + i], pw, out_coord, 4 * i)
+            _smooth_quad(i, vid[t], var, base, step, out_var, pw, unit)
+    else:
+        for i in range(i0, i1):
+            t = qtri[q0 + i]
+            quad_weights(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], bary[t, 5],
+                         IW[t, 0], IW[t, 1], IW[t, 2], qx[q0 + i], qy[q0 + i], pw)
+            _smooth_quad(i, vid[t], var, base, step, out_var, pw, unit)
+
+
+@njit(cache=True, inline="always")
+def _smooth_quad(i, v, var, base, step, out_var, pw, unit):
+    # Every column of quad i smooth, with the weights pw; v: its triangle's vertices.
+    v0, v1, v2 = v[0], v[1], v[2]
+    if unit:
+        for c in range(var.shape[1]):
+            quad_smooth_to(pw, var[v0, c], var[v1, c], var[v2, c], out_var, base[c] + 4 * i, 1)
+    else:
+        for c in range(var.shape[1]):
+            quad_smooth_to(pw, var[v0, c], var[v1, c], var[v2, c], out_var,
+                           base[c] + 4 * i * step[c], step[c])
 
 
 @njit(cache=True, inline="always")
