@@ -29,6 +29,7 @@ from . import claim, njit
 from .interp import interpolate_quads
 from .ops import _clamp01
 from .raster import quad_primitives
+from .simd import store_rgba
 
 # status[0] after shade_chunks: every chunk was written, or why the chunks stopped.
 DONE = 0
@@ -139,6 +140,8 @@ def _shade_chunks(shader, full, tail, flat_full, flat_tail, base_full, base_tail
     nq = qtri.shape[0]
     H, W = color.shape[0], color.shape[1]
     keep = old.shape[0] > 0
+    every = cmask[0] and cmask[1] and cmask[2] and cmask[3]
+    one = np.float32(1.0)
     nchunks = (nq + chunk - 1) // chunk
     while True:
         ci = claim(claims)
@@ -154,22 +157,38 @@ def _shade_chunks(shader, full, tail, flat_full, flat_tail, base_full, base_tail
         interpolate_quads(np.int64(0), np.int64(1), qtri, qx, qy, q0, q1, Z, IW, vid, bary,
                           prov, var, modes, base, step, flat, f.frag_coord)
         quad_primitives(qtri, q0, q1, front, src, source, f.front_facing, f.primitive_id)
+        helper, discarded = f.helper, f.discarded
         for i in range(q1 - q0):
             bits = qmask[q0 + i]
             for k in range(4):
-                f.helper[4 * i + k] = bits >> k & 1 == 0
-                f.discarded[4 * i + k] = False
+                helper[4 * i + k] = bits >> k & 1 == 0
+                discarded[4 * i + k] = False
         out = call_shader(shader, f, u)
         if out.shape[0] != n or (out.shape[1] != 3 and out.shape[1] != 4):
             status[1], status[2], status[3] = out.shape[0], out.shape[1], ci
             status[0] = BAD_SHAPE
             return
         for j in range(n):
-            if f.discarded[j] and not f.helper[j]:
+            if discarded[j] and not helper[j]:
                 status[3] = ci
                 status[0] = DISCARDED
                 return
         rgb = out.shape[1] == 3  # alpha 1
+        if every and not keep:
+            # The usual draw: each covered pixel's four channels in one store.
+            for i in range(q1 - q0):
+                q = q0 + i
+                bits = qmask[q]
+                for k in range(4):
+                    x, y = qx[q] + (k & 1), qy[q] + (k >> 1)
+                    if bits >> k & 1 and x < W and y < H:
+                        j = 4 * i + k
+                        a = one if rgb else _clamp01(np.float32(out[j, 3]))
+                        store_rgba(color, y, x, _clamp01(np.float32(out[j, 0])),
+                                   _clamp01(np.float32(out[j, 1])),
+                                   _clamp01(np.float32(out[j, 2])), a)
+            written[ci] = True
+            continue
         for i in range(q1 - q0):
             q = q0 + i
             bits = qmask[q]
