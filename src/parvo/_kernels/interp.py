@@ -40,22 +40,25 @@ def interpolate_quads(lane0, lanes, qtri, qx, qy, q0, q1, Z, IW, vid, bary, prov
         unit = unit and step[c] == 1
     for b in range(lane0, (n + BLOCK - 1) // BLOCK, lanes):
         i0, i1 = b * BLOCK, min(n, (b + 1) * BLOCK)
+        # The kind of run, a constant at each call: 0 any columns, 1 all smooth with step 1,
+        # 2 all smooth.
         if not smooth:
             _interpolate_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base,
-                             step, out_var, out_coord)
+                             step, out_var, out_coord, 0)
         elif unit:
-            _smooth_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, var, base, step, out_var,
-                        out_coord, True)
+            _interpolate_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base,
+                             step, out_var, out_coord, 1)
         else:
-            _smooth_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, var, base, step, out_var,
-                        out_coord, False)
+            _interpolate_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base,
+                             step, out_var, out_coord, 2)
 
 
 @njit(cache=True, inline="always")
-def _smooth_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, var, base, step, out_var, out_coord,
-                unit):
-    # _interpolate_run when every column is smooth; ``unit`` (a constant at each call): every
-    # step is 1.
+def _interpolate_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base, step,
+                     out_var, out_coord, kind):
+    # Quads q0 + i0 .. q0 + i1 - 1 of the ``kind`` interpolate_quads names; one loop with
+    # gl_FragCoord, one without (a branch on it inside the loop would cost more than the
+    # quad's arithmetic).
     pw = np.empty((3, 4))
     if out_coord.shape[0]:
         for i in range(i0, i1):
@@ -63,18 +66,31 @@ def _smooth_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, var, base, step, out
             quad_coords(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], bary[t, 5],
                         IW[t, 0], IW[t, 1], IW[t, 2], Z[t, 0], Z[t, 1], Z[t, 2], qx[q0 + i],
                         qy[q0 + i], pw, out_coord, 4 * i)
-            _smooth_quad(i, vid[t], var, base, step, out_var, pw, unit)
+            _run_quad(i, qtri, qx, qy, q0, IW, vid, bary, prov, var, modes, base, step, out_var,
+                      pw, kind)
     else:
         for i in range(i0, i1):
             t = qtri[q0 + i]
             quad_weights(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], bary[t, 5],
                          IW[t, 0], IW[t, 1], IW[t, 2], qx[q0 + i], qy[q0 + i], pw)
-            _smooth_quad(i, vid[t], var, base, step, out_var, pw, unit)
+            _run_quad(i, qtri, qx, qy, q0, IW, vid, bary, prov, var, modes, base, step, out_var,
+                      pw, kind)
+
+
+@njit(cache=True, inline="always")
+def _run_quad(i, qtri, qx, qy, q0, IW, vid, bary, prov, var, modes, base, step, out_var, pw,
+              kind):
+    if kind == 0:
+        _interpolate_quad(i, qtri, qx, qy, q0, IW, vid, bary, prov, var, modes, base, step,
+                          out_var, pw)
+    else:
+        _smooth_quad(i, vid[qtri[q0 + i]], var, base, step, out_var, pw, kind == 1)
 
 
 @njit(cache=True, inline="always")
 def _smooth_quad(i, v, var, base, step, out_var, pw, unit):
-    # Every column of quad i smooth, with the weights pw; v: its triangle's vertices.
+    # Every column of quad i smooth, with the weights pw; v: its triangle's vertices; unit:
+    # every step is 1.
     v0, v1, v2 = v[0], v[1], v[2]
     if unit:
         for c in range(var.shape[1]):
@@ -83,29 +99,6 @@ def _smooth_quad(i, v, var, base, step, out_var, pw, unit):
         for c in range(var.shape[1]):
             quad_smooth_to(pw, var[v0, c], var[v1, c], var[v2, c], out_var,
                            base[c] + 4 * i * step[c], step[c])
-
-
-@njit(cache=True, inline="always")
-def _interpolate_run(i0, i1, qtri, qx, qy, q0, Z, IW, vid, bary, prov, var, modes, base, step,
-                     out_var, out_coord):
-    # Quads q0 + i0 .. q0 + i1 - 1; one loop with gl_FragCoord, one without (a branch on it
-    # inside the loop would cost more than the quad's arithmetic).
-    pw = np.empty((3, 4))
-    if out_coord.shape[0]:
-        for i in range(i0, i1):
-            t = qtri[q0 + i]
-            quad_coords(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], bary[t, 5],
-                        IW[t, 0], IW[t, 1], IW[t, 2], Z[t, 0], Z[t, 1], Z[t, 2], qx[q0 + i],
-                        qy[q0 + i], pw, out_coord, 4 * i)
-            _interpolate_quad(i, qtri, qx, qy, q0, IW, vid, bary, prov, var, modes, base, step,
-                              out_var, pw)
-    else:
-        for i in range(i0, i1):
-            t = qtri[q0 + i]
-            quad_weights(bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], bary[t, 5],
-                         IW[t, 0], IW[t, 1], IW[t, 2], qx[q0 + i], qy[q0 + i], pw)
-            _interpolate_quad(i, qtri, qx, qy, q0, IW, vid, bary, prov, var, modes, base, step,
-                              out_var, pw)
 
 
 @njit(cache=True, inline="always")
