@@ -215,7 +215,8 @@ def test_lighting_in_blocks_is_the_kernel_over_all_points(count, model):
         D, S = np.empty((3, count), np.float32), np.empty((3, count), np.float32)
         light_batch(count, np.ascontiguousarray(p.T), np.ascontiguousarray(n.T),
                     *light_arrays(lights), np.atleast_1d(np.float32(shininess)),
-                    model == "phong", True, D, S, np.empty((9, count), np.float32))
+                    model == "phong", True, D, S, np.empty((10, count), np.float32),
+                    np.empty((2, count)))
         assert d.tobytes() == np.ascontiguousarray(D.T).tobytes()
         assert s.tobytes() == np.ascontiguousarray(S.T).tobytes()
         assert d.flags.c_contiguous and s.flags.c_contiguous

@@ -12,6 +12,11 @@ on every CPU (NumPy's float32 ``power`` depends on the SIMD extensions it finds)
 
 Lights come as the arrays of :class:`parvo.shading.EyeLights`; kind 0 directional, 1 point,
 2 spot.
+
+The stages that the compiled fragment stage calls for every row of fragments take their
+scratch from the caller and allocate nothing, so they are compiled without Numba's reference
+counting (_nrt=False): its atomic increments of every array argument on every call, from two
+threads on the same arrays, cost more than a short row's lighting.
 """
 
 import math
@@ -85,7 +90,15 @@ def pow32(x, s):
 
 @njit(cache=True, error_model="numpy")
 def pow_batch(count, x, s, out):
-    """out[i] = pow32(x[i], s) for i < count, one exponent s for all.
+    """out[i] = pow32(x[i], s) for i < count, one exponent s for all (:func:`pow_batch_into`
+    with scratch of its own)."""
+    pow_batch_into(count, x, s, out, np.empty((2, count)))
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def pow_batch_into(count, x, s, out, work):
+    """out[i] = pow32(x[i], s) for i < count, one exponent s for all; ``work`` (2, >= count)
+    float64 scratch.
 
     pow32's steps, each a loop over the points so that they run as vector operations: the
     repeated squaring bit by bit of a whole exponent, then pow32's check, then pow for the
@@ -96,8 +109,7 @@ def pow_batch(count, x, s, out):
         for i in range(count):
             out[i] = pow32(x[i], s)
         return
-    y = np.empty(count)
-    b = np.empty(count)
+    y, b = work[0], work[1]
     for i in range(count):
         y[i] = 1.0
         b[i] = np.float64(max0(x[i]))
@@ -121,11 +133,12 @@ def pow_batch(count, x, s, out):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _specular_power(count, T, shininess):
-    """pow32(T[8, i], shininess) for i < count (shininess (1,) or one per point)."""
-    out = np.empty(count, np.float32)
+def _specular_power(count, T, shininess, W):
+    """T[9, i] = pow32(T[8, i], shininess) for i < count (shininess (1,) or one per point);
+    returns T[9]."""
+    out = T[9]
     if shininess.shape[0] == 1:
-        pow_batch(count, T[8], shininess[0], out)
+        pow_batch_into(count, T[8], shininess[0], out, W)
     else:
         for i in range(count):
             out[i] = pow32(T[8, i], shininess[i])
@@ -162,7 +175,7 @@ def pow_rows(x, s, out):
         out[i] = pow32(x[i], s[i])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _normalize_into(count, src, sign, dst):
     """dst[:, i] = normalize(sign * src[:, i]) for i < count (a loop that vectorizes)."""
     for i in range(count):
@@ -170,7 +183,7 @@ def _normalize_into(count, src, sign, dst):
                                                    sign * src[2, i])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def normalize_in_place(count, A):
     """A[:, i] = normalize(A[:, i]) for i < count: one array, so the loop vectorizes (with two
     that are the same, the compiler's overlap check sends it down its scalar path)."""
@@ -178,7 +191,7 @@ def normalize_in_place(count, A):
         A[0, i], A[1, i], A[2, i], _ = _unit(A[0, i], A[1, i], A[2, i])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _view_vectors(count, P, local_viewer, T):
     """T[0:3] = normalize(-p) (local viewer) or (0, 0, 1)."""
     if local_viewer:
@@ -188,7 +201,7 @@ def _view_vectors(count, P, local_viewer, T):
             T[0, i], T[1, i], T[2, i] = _ZERO, _ZERO, _ONE
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
                    cos_cutoff, exponent, T):
     """Light li at points 0 .. count - 1: T[3:6] = l, T[6] = falloff (as each_light)."""
@@ -218,7 +231,7 @@ def _light_vectors(li, count, P, kind, position, to_light, spot_direction, atten
             T[6, i] = _ZERO
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _start_sums(count, ambient, D, S):
     """D = ambient, S = 0: where the sums over the lights start."""
     for i in range(count):
@@ -226,7 +239,7 @@ def _start_sums(count, ambient, D, S):
         S[0, i], S[1, i], S[2, i] = _ZERO, _ZERO, _ZERO
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _specular_base(count, Nn, phong_model, T):
     """T[7] = n . l; T[8] = what the specular power raises: r . v (Phong) or n . h (Blinn)."""
     for i in range(count):
@@ -244,23 +257,24 @@ def _specular_base(count, Nn, phong_model, T):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _light_terms(li, count, P, Nn, kind, position, to_light, spot_direction, color,
-                 attenuation, cos_cutoff, exponent, shininess, phong_model, T):
+                 attenuation, cos_cutoff, exponent, shininess, phong_model, T, W):
     """Light li at points 0 .. count - 1: T as _light_vectors and _specular_base leave it, and
     (its colour r, g, b, the specular power at each point)."""
     _light_vectors(li, count, P, kind, position, to_light, spot_direction, attenuation,
                    cos_cutoff, exponent, T)
     _specular_base(count, Nn, phong_model, T)
-    return color[li, 0], color[li, 1], color[li, 2], _specular_power(count, T, shininess)
+    return color[li, 0], color[li, 1], color[li, 2], _specular_power(count, T, shininess, W)
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, error_model="numpy", nogil=True, _nrt=False)
 def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, color,
                 attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D, S,
-                T):
+                T, W):
     """:func:`parvo.shading.lighting` at points 0 .. count - 1.
 
     P, Nn (3, cap) positions and normals (Nn is normalized in place); shininess (1,) or one
-    per point; D, S (3, cap) get the diffuse and specular light; T (9, cap) is scratch.
+    per point; D, S (3, cap) get the diffuse and specular light; T (10, cap) float32 and
+    W (2, cap) float64 are scratch.
     """
     normalize_in_place(count, Nn)
     _view_vectors(count, P, local_viewer, T)
@@ -268,7 +282,7 @@ def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
     for li in range(kind.shape[0]):
         cr, cg, cb, power = _light_terms(li, count, P, Nn, kind, position, to_light,
                                          spot_direction, color, attenuation, cos_cutoff,
-                                         exponent, shininess, phong_model, T)
+                                         exponent, shininess, phong_model, T, W)
         for i in range(count):
             k = T[6, i] * max0(T[7, i])
             D[0, i] += k * cr
@@ -317,7 +331,7 @@ def _light_blocks(p, n, ambient, kind, position, to_light, spot_direction, color
     B = max(min(F, ROWS), 1)
     P, N = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
     Db, Sb = np.empty((3, B), np.float32), np.empty((3, B), np.float32)
-    T = np.empty((9, B), np.float32)
+    T, W = np.empty((10, B), np.float32), np.empty((2, B))
     for f0 in range(0, F, B):
         count = min(B, F - f0)
         for c in range(3):
@@ -331,7 +345,7 @@ def _light_blocks(p, n, ambient, kind, position, to_light, spot_direction, color
         sb = shininess if shininess.shape[0] == 1 else shininess[f0:f0 + count]
         light_batch(count, P, N, ambient, kind, position, to_light, spot_direction, color,
                     attenuation, cos_cutoff, exponent, sb, phong_model, local_viewer, Db, Sb,
-                    T)
+                    T, W)
         for c in range(3):
             if planes:
                 D[c, f0:f0 + count] = Db[c, :count]
@@ -342,10 +356,10 @@ def _light_blocks(p, n, ambient, kind, position, to_light, spot_direction, color
                     S[f0 + i, c] = Sb[c, i]
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, error_model="numpy", nogil=True, _nrt=False)
 def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, color,
                attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, bands,
-               threshold, D, S, T):
+               threshold, D, S, T, W):
     """toon_fragment's light for points 0 .. count - 1 (Nn: the facing normal, unit length).
 
     Each light's falloff x max(n . l, 0) quantised to min(floor(d B), B - 1) / (B - 1) in D;
@@ -359,7 +373,7 @@ def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, 
     for li in range(kind.shape[0]):
         cr, cg, cb, power = _light_terms(li, count, P, Nn, kind, position, to_light,
                                          spot_direction, color, attenuation, cos_cutoff,
-                                         exponent, shininess, phong_model, T)
+                                         exponent, shininess, phong_model, T, W)
         for i in range(count):
             x = (T[6, i] * max0(T[7, i])) * fb
             if x != x:
@@ -381,10 +395,10 @@ def toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, 
             S[2, i] += k * cb
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, error_model="numpy", nogil=True, _nrt=False)
 def gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, color, attenuation,
                 cos_cutoff, exponent, shininess, phong_model, local_viewer, cool, warm, alpha,
-                beta, specular, D, S, T):
+                beta, specular, D, S, T, W):
     """gooch_fragment for points 0 .. count - 1 (Nn: the facing normal, unit length; B the
     base colour): D gets the tone t k_warm + (1 - t) k_cool, S the highlight
     (specular x colour) x s.
@@ -403,7 +417,7 @@ def gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, color
         cr, cg, cb = _ONE, _ONE, _ONE
     _specular_base(count, Nn, phong_model, T)
     half = np.float32(2.0)
-    power = _specular_power(count, T, shininess)
+    power = _specular_power(count, T, shininess, W)
     for i in range(count):
         t = (_ONE + T[7, i]) / half
         u = _ONE - t

@@ -108,7 +108,8 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
     XY = np.empty((2, cap), np.int64)
     D = np.empty((3, cap), np.float32)
     S = np.empty((3, cap), np.float32)
-    T = np.empty((9, cap), np.float32)
+    T = np.empty((10, cap), np.float32)
+    W = np.empty((2, cap))
     # The textured quads of a row, sampled together once it is gathered: their coordinates,
     # coverage and first column in B; LOD: their footprints.
     UV = np.empty((cap, 4, 2), np.float32)
@@ -133,7 +134,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
                                        Nn, B, SG, XY, D, S, UV, QB, QA, LOD)
                 nq += q
                 nf += count
-                _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind,
+                _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, W, ambient, kind,
                             position, to_light, spot_direction, lcolor, attenuation, cos_cutoff,
                             exponent, shininess, phong_model, local_viewer, bands, threshold,
                             cool, warm, gooch, specular, emission, color, cmask)
@@ -141,7 +142,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
         counts[lane, 1] = nf
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _clear_row(by, clear, color):
     """The clear colour at every pixel of row ``by`` of 2x2 blocks, just before the row's
     fragments are written over it (while its pixels are in the cache)."""
@@ -149,12 +150,13 @@ def _clear_row(by, clear, color):
         fill_row(color, y, clear)
 
 
-@njit(cache=True, error_model="numpy")
-def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind, position,
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, W, ambient, kind, position,
                 to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
                 phong_model, local_viewer, bands, threshold, cool, warm, gooch, specular,
                 emission, color, cmask):
-    """The fragments 0 .. count - 1 gathered from a row: light them and write their pixels."""
+    """The fragments 0 .. count - 1 gathered from a row: light them and write their pixels
+    (T, W: the lighting's scratch; nothing allocated, so no reference counting)."""
     lit = program == PHONG or program == TOON or program == GOOCH or program == FACETED
     if lit:
         # The facing normal, normalized and flipped for back faces...
@@ -169,15 +171,15 @@ def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, ambient, kind
     if len(kernel) == 0:
         light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
                     attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer, D,
-                    S, T)
+                    S, T, W)
     elif len(kernel) == 1:
         toon_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction, lcolor,
                    attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
-                   bands, threshold, D, S, T)
+                   bands, threshold, D, S, T, W)
     elif len(kernel) == 2:
         gooch_batch(count, P, Nn, B, kind, position, to_light, spot_direction, lcolor,
                     attenuation, cos_cutoff, exponent, shininess, phong_model, local_viewer,
-                    cool, warm, gooch[2], gooch[3], specular, D, S, T)
+                    cool, warm, gooch[2], gooch[3], specular, D, S, T, W)
     # emission + base * diffuse + specular * specular light (unlit: base + emission),
     # alpha from the base, clamped: into D and B[3], vector loops (one per program: a branch
     # inside keeps the compiler from vectorizing) ...
