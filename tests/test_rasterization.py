@@ -464,6 +464,32 @@ def _setup_reuse():
         assert np.array_equal(getattr(third, name), getattr(fresh, name)), name
 
 
+@pytest.mark.parametrize("threads", [1, 2, 3])
+def test_tile_bins_are_the_triangles_touching_each_tile_in_primitive_order(threads):
+    from parvo.rasterization import TILE, bin_triangles
+
+    rng = np.random.default_rng(threads)
+    ntx, nty, T = 5, 4, 700
+    x0 = rng.integers(-10, ntx * TILE, T)
+    y0 = rng.integers(-10, nty * TILE, T)
+    w = rng.choice([0, 3, 40, 150], T)  # within a tile, across a few, and wide
+    bbox = np.stack([np.maximum(x0, 0), np.maximum(y0, 0),
+                     np.minimum(x0 + w, ntx * TILE - 1), np.minimum(y0 + w // 2, nty * TILE - 1)],
+                    axis=1).astype(np.int32)
+    bbox[::13, 0] = bbox[::13, 2] + 1  # empty boxes touch no tile
+    area = rng.integers(0, 4, T)  # 0: dropped
+    start, tris = bin_triangles(bbox, area, ntx, nty, threads)
+    for ty in range(nty):
+        for tx in range(ntx):
+            want = [t for t in range(T) if area[t] and bbox[t, 0] <= bbox[t, 2]
+                    and bbox[t, 1] <= bbox[t, 3]
+                    and bbox[t, 0] // TILE <= tx <= bbox[t, 2] // TILE
+                    and bbox[t, 1] // TILE <= ty <= bbox[t, 3] // TILE]
+            i = ty * ntx + tx
+            assert tris[start[i]:start[i + 1]].tolist() == want, (tx, ty)
+    assert start[0] == 0 and start[-1] == len(tris) > T
+
+
 def test_quad_primitives_is_the_repeat_of_each_quads_triangle():
     from types import SimpleNamespace
 

@@ -355,7 +355,7 @@ def _kernels_before_visibility():
          + (a(i64, 2), b) + (i64,) * 5 + (a(i64, 1), a(i64, 2), a(i64, 2), a(f64, 2),
                                           a(f64, 2), a(i64, 2), a(i64, 1), a(i64, 1),
                                           a(i64, 2), a(b, 1), a(i32, 2), a(f64, 2), a(i64, 1))),
-        (raster.bin_triangles, (a(i32, 2), a(i64, 1), i64, i64)),
+        (raster.bin_lanes, lanes + (a(i32, 2), a(i64, 1), i64, a(i64, 2), a(i64, 1), b)),
         (raster.resolve_visibility, lanes + (a(i64, 2), a(i64, 2), a(f64, 2), a(i64, 1),
                                              a(i64, 2), a(f64, 2), a(i32, 2), a(i64, 1),
                                              a(i64, 1), i64, a(f32, 2), a(i32, 2), i64, b,

@@ -46,7 +46,7 @@ class TriangleSetup:
     bias : (T, 3) int64 fill-rule bias per edge. front : (T,) bool front facing.
     bbox : (T, 4) int32 inclusive pixel bounds (x0, y0, x1, y1) inside the scissor.
     bary : (T, 6) float64 barycentric planes from the unsnapped window coordinates.
-    start, tris : tile bins (see ``bin_triangles``); ntx, nty: tiles across and up.
+    start, tris : tile bins (see :func:`bin_triangles`); ntx, nty: tiles across and up.
     src : (T,) int64 each row's index among the clipped triangles.
     """
 
@@ -119,12 +119,34 @@ def setup_triangles(position, triangles, state, fb_size):
              sy1, row, *out, threads=threads)
     X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src = (a[:T] for a in out)
     ntx, nty = -(-width // TILE), -(-height // TILE)
-    start, tile_tris = _k.bin_triangles(bbox, area, ntx, nty)
+    start, tile_tris = bin_triangles(bbox, area, ntx, nty, threads)
     setup = TriangleSetup(X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, start,
                           tile_tris, ntx, nty, src)
     if spare is not None:
         weakref.finalize(setup, spare.release)  # its arrays are free again with it
     return setup
+
+
+def bin_triangles(bbox, area, ntx, nty, threads=None):
+    """Lists of the set-up triangles per TILE x TILE tile, in primitive order, binned by
+    ``threads`` lanes (default: the pool's threads) with ``_kernels.raster.bin_lanes``.
+
+    Returns start (ntx nty + 1,) int64 and tris (total,) int64: tile i holds
+    tris[start[i]:start[i + 1]].
+    """
+    from .pipeline import in_lanes, pool_threads  # (pipeline imports this module)
+
+    step = pool_threads() if threads is None else threads
+    bins = np.zeros((step, ntx * nty), np.int64)
+    in_lanes(_k.bin_lanes, bbox, area, ntx, bins, np.empty(0, np.int64), False,
+             threads=step)
+    start = np.zeros(ntx * nty + 1, np.int64)
+    np.cumsum(bins.sum(axis=0), out=start[1:])
+    # Each block's first place in each tile: the tile's start, then the blocks before it.
+    bins = start[:-1] + (np.cumsum(bins, axis=0) - bins)
+    tris = np.empty(start[-1], np.int64)
+    in_lanes(_k.bin_lanes, bbox, area, ntx, bins, tris, True, threads=step)
+    return start, tris
 
 
 def _setup_arrays(n):

@@ -210,34 +210,32 @@ def window_depth(Z, t, l1, l2):
     return np.float32(Z[t, 0] + l1 * (Z[t, 1] - Z[t, 0]) + l2 * (Z[t, 2] - Z[t, 0]))
 
 
-@njit(cache=True)
-def bin_triangles(bbox, area, ntx, nty):
-    """Lists of triangles per TILE x TILE tile, in primitive order.
+@njit(cache=True, nogil=True, _nrt=False)
+def bin_lanes(lane0, step, bbox, area, ntx, bins, tris, place):
+    """Lists of triangles per TILE x TILE tile, in primitive order, made in two passes of
+    ``step`` lanes: lane k takes block k of ``step`` equal blocks of the triangles (call it
+    from ``step`` threads, lane0 = 0 .. step - 1; it releases the GIL).
 
-    Returns start (ntiles + 1,) int64 and tris (total,) int64: tile i holds
-    tris[start[i]:start[i + 1]].
+    First pass (``place`` False): bins[k, i] += how many of block k's triangles touch tile i
+    (bins (step, ntiles) int64 zeros). Second (``place`` True): bins[k, i] is where block k's
+    first triangle in tile i goes in ``tris``, the tile's start plus the counts of the blocks
+    before (advanced as they are placed), so tile i's list is in primitive order.
     """
-    ntiles = ntx * nty
-    count = np.zeros(ntiles + 1, np.int64)
     T = bbox.shape[0]
-    for t in range(T):
+    size = (T + step - 1) // step
+    row = bins[lane0]
+    for t in range(lane0 * size, min(T, (lane0 + 1) * size)):
         if area[t] == 0 or bbox[t, 0] > bbox[t, 2] or bbox[t, 1] > bbox[t, 3]:
             continue
+        x0, x1 = bbox[t, 0] // TILE, bbox[t, 2] // TILE
         for ty in range(bbox[t, 1] // TILE, bbox[t, 3] // TILE + 1):
-            for tx in range(bbox[t, 0] // TILE, bbox[t, 2] // TILE + 1):
-                count[ty * ntx + tx + 1] += 1
-    start = np.cumsum(count)
-    fill = start[:-1].copy()
-    tris = np.empty(start[-1], np.int64)
-    for t in range(T):
-        if area[t] == 0 or bbox[t, 0] > bbox[t, 2] or bbox[t, 1] > bbox[t, 3]:
-            continue
-        for ty in range(bbox[t, 1] // TILE, bbox[t, 3] // TILE + 1):
-            for tx in range(bbox[t, 0] // TILE, bbox[t, 2] // TILE + 1):
-                i = ty * ntx + tx
-                tris[fill[i]] = t
-                fill[i] += 1
-    return start, tris
+            if place:
+                for i in range(ty * ntx + x0, ty * ntx + x1 + 1):
+                    tris[row[i]] = t
+                    row[i] += 1
+            else:
+                for i in range(ty * ntx + x0, ty * ntx + x1 + 1):
+                    row[i] += 1
 
 
 @njit(cache=True, inline="always")
@@ -481,7 +479,7 @@ def visible_quads(lane0, step, vis, ntx, start, offs, tri, qxs, qys, mask):
     k = dx + 2 dy), tile by tile, each tile's blocks row by row, a block's quads in the order
     of their first pixel.
 
-    ``start`` (ntiles + 1,): the draw's bins (:func:`bin_triangles`), whose tiles without a
+    ``start`` (ntiles + 1,): the draw's bins (:func:`bin_lanes`), whose tiles without a
     triangle show none in ``vis`` and are not read.
     """
     count = tri.shape[0] == 0
