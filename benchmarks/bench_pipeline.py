@@ -3,8 +3,8 @@
     python benchmarks/bench_pipeline.py [--frames 5] [--quick] [--write docs/performance.md]
 
 Scenes (each rendered by parvo and by llvmpipe in this run, warm, median of --frames frames,
-read back to host memory; ratio = parvo / llvmpipe, llvmpipe timed again just before each
-parvo path):
+read back to host memory; ratio = parvo / llvmpipe, llvmpipe's frames and the parvo path's
+taken in turn):
 
 1. standard: UV sphere 256 x 128 quads (65k triangles) above a ground quad, a 1024^2 RGBA
    texture sampled linear_mipmap_linear (repeated 8x on the ground), per-fragment Blinn-Phong,
@@ -64,9 +64,22 @@ USER_PATHS = (("user NumPy shader", user_program),
               ("user Numba shader, parvo.shading functions", library_jit_program))
 
 
+def timed_in_turn(a, b, frames):
+    """Median frames of ``a`` and ``b``, their frames taken in turn (after one warm frame
+    each), so that the machine's drift over the frames moves both medians alike."""
+    a()
+    b()
+    ta, tb = [], []
+    for _ in range(frames):
+        for fn, times in ((a, ta), (b, tb)):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
+    return statistics.median(ta), statistics.median(tb)
+
+
 def compare(name, objects, size, frames, rows, builtin=True):
-    """A row per parvo path: its median frame, and llvmpipe's timed just before it, so that
-    the machine's drift over the run moves both sides of a ratio alike."""
+    """A row per parvo path: its median frame, and llvmpipe's, the two taken in turn."""
     textured = "tex" in objects[0][1]
     gl = Llvmpipe(objects, size)
     paths = [(path, lambda prog=make(textured): render_parvo(objects, size, prog))
@@ -77,8 +90,8 @@ def compare(name, objects, size, frames, rows, builtin=True):
         b = builtin_uniforms(objects)
         paths.append(("built-in Phong program", lambda: render_parvo(b, size, programs.phong)))
     for path, frame in paths:
-        t_gl = timed(gl.render, frames)
-        rows.append((name, path, timed(frame, frames), t_gl))
+        t_parvo, t_gl = timed_in_turn(frame, gl.render, frames)
+        rows.append((name, path, t_parvo, t_gl))
     print(f"  {name}: done", file=sys.stderr)
     return gl.renderer
 
@@ -178,7 +191,7 @@ def main():
         f"NumPy {np.__version__}, Python {platform.python_version()}, {os.cpu_count()} cores "
         f"({platform.processor() or platform.machine()}), {numba.get_num_threads()} Numba "
         f"threads; the reference is {renderer}. Median of {args.frames} warm frames, read back "
-        "to host memory; llvmpipe timed again just before each parvo path.*",
+        "to host memory; llvmpipe's frames and each parvo path's taken in turn.*",
         "",
         "| scene | parvo path | parvo ms | llvmpipe ms | ratio |",
         "| --- | --- | ---: | ---: | ---: |",
