@@ -144,6 +144,30 @@ def test_visibility_and_ordered_paths_agree_on_random_scenes():
         assert len(np.unique(out[0][0].reshape(-1, 4), axis=0)) > 10
 
 
+def test_visibility_and_ordered_paths_agree_on_many_small_triangles():
+    # A dense mesh's triangles are a few pixels wide: the visibility path tests each pixel of
+    # a narrow triangle on its own; the ordered path, fragment by fragment, must agree.
+    rng = np.random.default_rng(11)
+    n = 3000
+    centre = rng.uniform(-1.05, 1.05, (n, 1, 2))
+    size = rng.choice([0.01, 0.04, 0.1, 0.3], (n, 1, 1))  # ~0.4 to 21 pixels across
+    xy = centre + size * rng.uniform(-1, 1, (n, 3, 2))
+    z = np.repeat(rng.uniform(-0.9, 0.9, (n, 1)), 3, axis=1)[..., None] + \
+        rng.uniform(-0.05, 0.05, (n, 3, 1))
+    p = np.concatenate([xy, z, np.ones((n, 3, 1))], axis=2).reshape(-1, 4).astype(np.float32)
+    c = np.repeat(rng.uniform(0, 1, (n, 4)), 3, axis=0).astype(np.float32)
+    for func in ("less", "lequal"):
+        out = []
+        for blend in (None, REPLACE):
+            fb = parvo.Framebuffer(73, 64).clear((0, 0, 0, 0), 0.7)
+            stats = parvo.draw(fb, per_vertex(), {"p": p, "c": c}, depth_test=func, blend=blend)
+            assert stats.path == ("visibility" if blend is None else "ordered")
+            out.append((fb.color.copy(), fb.depth.copy()))
+        np.testing.assert_array_equal(out[0][0], out[1][0])
+        np.testing.assert_array_equal(out[0][1], out[1][1])
+        assert len(np.unique(out[0][0].reshape(-1, 4), axis=0)) > 300
+
+
 # --- face culling -----------------------------------------------------------------------------
 
 @pytest.mark.parametrize("winding", ["ccw", "cw"])

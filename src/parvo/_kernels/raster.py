@@ -385,6 +385,24 @@ def _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
         o0, o1, l1x, l1y, l2x, l2y = (bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3],
                                       bary[t, 4], bary[t, 5])
         less = depth_func == 1 and depth_mask
+        if less and x1 - x0 < 8:
+            # A narrow triangle (most of a dense mesh's): each pixel of its rows tested on its
+            # own, without the search for the covered run; the same pixels and depths.
+            for y in range(y0, y1 + 1):
+                drow = depth[y]
+                vrow = vis[y]
+                dy = y + 0.5 - o1
+                for i in range(x1 - x0 + 1):
+                    if (c0 + i * dx0 >= 0) & (c1 + i * dx1 >= 0) & (c2 + i * dx2 >= 0):
+                        x = x0 + i
+                        z = _depth_at(x, dy, o0, l1x, l1y, l2x, l2y, z0, z1, z2)
+                        if z < drow[x]:
+                            vrow[x] = tid
+                            drow[x] = z
+                c0 += dy0
+                c1 += dy1
+                c2 += dy2
+            continue
         for y in range(y0, y1 + 1):
             # The covered pixels of the row are one run: where all three edge functions,
             # less their fill-rule bias, are >= 0.
