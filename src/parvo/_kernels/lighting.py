@@ -297,7 +297,7 @@ def light_batch(count, P, Nn, ambient, kind, position, to_light, spot_direction,
 
 
 # light_rows works on blocks of this many points at a time.
-ROWS = 256
+ROWS = 1024
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -334,26 +334,42 @@ def _light_blocks(p, n, ambient, kind, position, to_light, spot_direction, color
     T, W = np.empty((10, B), np.float32), np.empty((2, B))
     for f0 in range(0, F, B):
         count = min(B, F - f0)
-        for c in range(3):
-            if planes:
+        if planes:
+            for c in range(3):
                 P[c, :count] = p[c, f0:f0 + count]
                 N[c, :count] = n[c, f0:f0 + count]
-            else:
-                for i in range(count):
-                    P[c, i] = p[f0 + i, c]
-                    N[c, i] = n[f0 + i, c]
+        else:
+            _rows_to_planes(p[f0:f0 + count], P)
+            _rows_to_planes(n[f0:f0 + count], N)
         sb = shininess if shininess.shape[0] == 1 else shininess[f0:f0 + count]
         light_batch(count, P, N, ambient, kind, position, to_light, spot_direction, color,
                     attenuation, cos_cutoff, exponent, sb, phong_model, local_viewer, Db, Sb,
                     T, W)
-        for c in range(3):
-            if planes:
+        if planes:
+            for c in range(3):
                 D[c, f0:f0 + count] = Db[c, :count]
                 S[c, f0:f0 + count] = Sb[c, :count]
-            else:
-                for i in range(count):
-                    D[f0 + i, c] = Db[c, i]
-                    S[f0 + i, c] = Sb[c, i]
+        else:
+            _planes_to_rows(Db, D[f0:f0 + count])
+            _planes_to_rows(Sb, S[f0:f0 + count])
+
+
+@njit(cache=True, inline="always")
+def _rows_to_planes(rows, planes):
+    """planes[c, i] = rows[i, c] for the rows of (n, 3) ``rows``. Each plane is taken as a 1-D
+    array and the rows as a slice, which the compiler turns into a far faster loop than
+    indexing the 2-D arrays with offsets."""
+    a, b, c = planes[0], planes[1], planes[2]
+    for i in range(rows.shape[0]):
+        a[i], b[i], c[i] = rows[i, 0], rows[i, 1], rows[i, 2]
+
+
+@njit(cache=True, inline="always")
+def _planes_to_rows(planes, rows):
+    """rows[i, c] = planes[c, i] for the rows of (n, 3) ``rows`` (as :func:`_rows_to_planes`)."""
+    a, b, c = planes[0], planes[1], planes[2]
+    for i in range(rows.shape[0]):
+        rows[i, 0], rows[i, 1], rows[i, 2] = a[i], b[i], c[i]
 
 
 @njit(cache=True, error_model="numpy", nogil=True, _nrt=False)
