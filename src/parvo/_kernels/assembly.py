@@ -1,5 +1,5 @@
 """Primitive assembly kernels: a draw's indices checked and widened in one pass; the vertex
-shader's varyings packed into one array."""
+shader's varyings packed into one array; points made homogeneous."""
 
 import numpy as np
 
@@ -40,3 +40,22 @@ def pack_columns(dst, src, start):
     from ..pipeline import in_lanes  # (pipeline imports this module)
 
     in_lanes(_pack, dst, src, start, threads=lanes_for(src.shape[0]))
+
+
+@njit(cache=True, nogil=True)
+def _homogeneous(lane0, step, dst, src):
+    i0, i1 = lane_span(lane0, step, src.shape[0])
+    one = np.float32(1.0)
+    for i in range(i0, i1):
+        drow, srow = dst[i], src[i]
+        drow[0], drow[1], drow[2], drow[3] = srow[0], srow[1], srow[2], one
+
+
+def homogeneous(points):
+    """(n, 4) float32 [x, y, z, 1] of (n, 3) float32 ``points``: np.hstack with a column of
+    ones, without its slow copies into column slices."""
+    from ..pipeline import in_lanes  # (pipeline imports this module)
+
+    out = np.empty((points.shape[0], 4), np.float32)
+    in_lanes(_homogeneous, out, points, threads=lanes_for(points.shape[0]))
+    return out

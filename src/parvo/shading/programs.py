@@ -41,6 +41,7 @@ transforms are; eye-space positions are its first three rows applied to the poin
 import numpy as np
 
 from .. import transforms as T
+from .._kernels.assembly import homogeneous
 from ..errors import ShapeError, StateError
 from ..interpolation import dFdx, dFdy
 from ..program import Program
@@ -196,7 +197,7 @@ def _transform(v, u, program):
     mv = _uniform_matrix(u, "model_view", (4, 4), program)
     proj = _uniform_matrix(u, "projection", (4, 4), program)
     p = _attribute(v, "position", program)
-    p = np.hstack([p, np.ones((len(p), 1), np.float32)])
+    p = homogeneous(p)
     return p @ (proj @ mv).T, (p @ mv.T)[:, :3]
 
 
