@@ -410,3 +410,27 @@ def test_class_counts_are_bincount(n):
 
     cls = np.random.default_rng(n).integers(0, 4, n).astype(np.int8)
     np.testing.assert_array_equal(count_classes(cls), np.bincount(cls, minlength=4))
+
+
+@pytest.mark.parametrize("bad", [None, 0, 199_999, "nan"])
+def test_classes_skip_the_triangles_only_when_every_vertex_is_inside(bad):
+    # Enough vertices for two lanes: a vertex outside in either lane's part must be seen.
+    from parvo._kernels.clip import INSIDE, NONFINITE, CROSSING, classify_triangles
+
+    n = 200_000
+    rng = np.random.default_rng(3)
+    pos = np.c_[rng.uniform(-0.5, 0.5, (n, 3)), np.ones(n)].astype(np.float32)
+    tris = rng.integers(0, n, (n, 3))
+    if bad == "nan":
+        pos[n // 2, 1] = np.nan
+        bad = n // 2
+    elif bad is not None:
+        pos[bad, 2] = -2.0  # beyond z = -w
+    cls = classify_triangles(pos, 1.0, 1e-5, tris)
+    if bad is None:
+        assert cls is None
+        return
+    uses = (tris == bad).any(axis=1)
+    assert uses.any()
+    assert (cls[~uses] == INSIDE).all()
+    assert (cls[uses] == (NONFINITE if np.isnan(pos[bad]).any() else CROSSING)).all()

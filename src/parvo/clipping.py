@@ -88,6 +88,8 @@ def clip_triangles(position, varyings, modes, triangles, viewport):
     # Classify with outcodes; triangles with a non-finite vertex are dropped and counted
     # (GL leaves them undefined).
     cls = _k.classify_triangles(position, g, W_EPSILON, triangles)
+    if cls is None:  # every vertex inside, so every triangle
+        return ClipResult(position, varyings, triangles, _identity(len(triangles)), 0, 0, 0)
     counts = _k.count_classes(cls)
     n_nonfinite, n_outside = int(counts[_k.NONFINITE]), int(counts[_k.OUTSIDE])
     if counts[_k.INSIDE] == len(triangles):

@@ -344,7 +344,8 @@ def _kernels_before_visibility():
     a, i64, i32, i8, u8, f32, f64, b = _types()
     lanes = (i64, i64)
     return [
-        (clip._classify, lanes + (a(f32, 2), f64, f64, a(i64, 2), a(i32, 1), a(i8, 1))),
+        (clip._classify, lanes + (a(f32, 2), f64, f64, a(i64, 2), a(i32, 1), a(i32, 1),
+                                  a(i8, 1))),
         (clip.count_classes, (a(i8, 1),)),
         (clip.clip_polygons, (a(f32, 2), a(f32, 2), a(b, 1), a(b, 1), a(i64, 2), a(i64, 1), f64,
                               f64, i64, a(f64, 2), a(f64, 2), a(i64, 2), a(i64, 1))),

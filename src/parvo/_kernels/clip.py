@@ -49,13 +49,18 @@ def _class(codes, tris, t):
 
 
 @njit(cache=True, nogil=True)
-def _classify(lane0, step, pos, g, w_eps, tris, codes, out):
-    """With ``out`` empty: the vertices' outcodes into ``codes``; then, with ``out`` (T,)
+def _classify(lane0, step, pos, g, w_eps, tris, codes, seen, out):
+    """With ``out`` empty: the vertices' outcodes into ``codes``, and into seen[lane0] the
+    bitwise or of the lane's codes (0: all its vertices inside); then, with ``out`` (T,)
     int8, the triangles' classes (lane0 of step lanes, see ``lane_span``)."""
     if out.shape[0] == 0:
         v0, v1 = lane_span(lane0, step, pos.shape[0])
+        any_out = np.int32(0)
         for v in range(v0, v1):
-            codes[v] = _outcode(pos, v, g, w_eps)
+            c = _outcode(pos, v, g, w_eps)
+            codes[v] = c
+            any_out |= c
+        seen[lane0] = any_out
         return
     t0, t1 = lane_span(lane0, step, tris.shape[0])
     for t in range(t0, t1):
@@ -77,14 +82,20 @@ def count_classes(cls):
 
 
 def classify_triangles(pos, g, w_eps, tris):
-    """The class of each triangle, from its vertices' outcodes (see ``_outcode``)."""
-    from ..pipeline import in_lanes  # (pipeline imports this module)
+    """The class of each triangle, from its vertices' outcodes (see ``_outcode``); None when
+    every vertex is inside the view volume, so that every triangle is INSIDE (the triangles
+    are then not read)."""
+    from ..pipeline import in_lanes, pool_threads  # (pipeline imports this module)
 
     threads = lanes_for(pos.shape[0] + tris.shape[0])
     codes = np.empty(pos.shape[0], np.int32)
-    in_lanes(_classify, pos, g, w_eps, tris, codes, np.empty(0, np.int8), threads=threads)
+    seen = np.zeros(pool_threads() if threads is None else threads, np.int32)
+    in_lanes(_classify, pos, g, w_eps, tris, codes, seen, np.empty(0, np.int8),
+             threads=threads)
+    if not seen.any():
+        return None
     out = np.empty(tris.shape[0], np.int8)
-    in_lanes(_classify, pos, g, w_eps, tris, codes, out, threads=threads)
+    in_lanes(_classify, pos, g, w_eps, tris, codes, seen, out, threads=threads)
     return out
 
 
