@@ -12,7 +12,9 @@ Work goes row of 2x2 blocks by row: the covered fragments of a row are gathered 
 structure-of-arrays buffers, then textured (:func:`sampling.sample_quads_packed`) and lit
 stage by stage over the whole row, so the square roots, logarithms and divisions of many
 fragments overlap instead of waiting on each other. A quad's four pixels are interpolated
-together, as the lanes of vector operations (:mod:`parvo._kernels.simd`).
+together, as the lanes of vector operations (:mod:`parvo._kernels.simd`); a run of whole
+blocks of one triangle along a row (inside a surface, most of them), as the pixels of one
+vector loop, with the triangle's values loaded once.
 """
 
 import numpy as np
@@ -116,6 +118,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
     QB = np.empty(cap, np.int64)
     QA = np.empty(cap, np.int64)
     LOD = np.empty((4, cap))
+    RW = np.empty((3, cap))  # the weights of a run of whole blocks (_gather_run)
     while True:
         lane = claim(claims)
         if lane >= LANES:
@@ -131,7 +134,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
                                        prov, bary, front, var, cols, flat, textured, tdata,
                                        toffs, tws, ths, tlevels, tcodes, tparams, tborder,
                                        base_color, two_sided, ids, st, pw, Q, use, acc, P,
-                                       Nn, B, SG, XY, D, S, UV, QB, QA, LOD)
+                                       Nn, B, SG, XY, D, S, UV, QB, QA, LOD, RW)
                 nq += q
                 nf += count
                 _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, W, ambient, kind,
@@ -214,7 +217,7 @@ def _finish_row(program, kernel, count, P, Nn, B, SG, XY, D, S, T, W, ambient, k
 def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bary, front, var,
                 cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams, tborder,
                 base_color, two_sided, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY, D, S, UV, QB,
-                QA, LOD):
+                QA, LOD, RW):
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
     buffers (B base colour, XY pixel; PHONG: P position, Nn normal, SG normal sign; GOURAUD:
     D, S the light of the fragment's side). Textured quads are listed in UV, QB, QA and
@@ -228,16 +231,24 @@ def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bar
     cp, cn, cu = cols[0], cols[1], cols[2]
     base, q = tlevels[0], tlevels[1]
     faceted = program == FACETED
+    # (int64, not the literal 0: called with a literal, _gather_run would be compiled for it
+    # too.)
     nq = 0
-    count = 0
-    nb = 0
+    count = np.int64(0)
+    nb = np.int64(0)
     qy = 2 * by
     row = qy // TILE * ntx
+    # Whole blocks of one triangle side by side (a run) are gathered together, by
+    # _gather_run, for the programs that interpolate a position and a normal.
+    runs = program == PHONG or program == TOON or program == GOOCH
+    run_t, run_x, run_n = np.int64(-1), np.int64(0), np.int64(0)
     for tx in range(ntx):
         if start[row + tx] == start[row + tx + 1]:
             continue  # a tile no triangle of the draw touches: vis is -1 throughout
-        for bx in range(tx * (TILE // 2), min(nbx, (tx + 1) * (TILE // 2))):
+        bx, bx_end = tx * (TILE // 2), min(nbx, (tx + 1) * (TILE // 2))
+        while bx < bx_end:
             qx = 2 * bx
+            bx += 1
             block_ids(vis, qx, qy, ids)
             for k in range(4):
                 # The draw's own triangles; other draws' pixels as none.
@@ -247,6 +258,29 @@ def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bar
             whole = ids[0] == ids[1] and ids[0] == ids[2] and ids[0] == ids[3]
             if whole and ids[0] < 0:
                 continue
+            if runs and whole:
+                if run_n > 0 and ids[0] == run_t and qx == run_x + 2 * run_n:
+                    run_n += 1
+                else:
+                    if run_n > 0:
+                        nb, count = _gather_run(run_t, run_x, qy, run_n, nb, count, IW, vid,
+                                                bary, front, var, cp, cn, cu, textured,
+                                                base_color, two_sided, P, Nn, B, SG, XY, UV, QB,
+                                                QA, RW)
+                        nq += run_n
+                    run_t, run_x, run_n = ids[0], qx, np.int64(1)
+                # The blocks after it in the tile that the triangle covers whole join the
+                # run without the steps above.
+                end = _whole_until(vis, qy, bx, bx_end, run_t + first)
+                run_n += end - bx
+                bx = end
+                continue
+            if run_n > 0:
+                nb, count = _gather_run(run_t, run_x, qy, run_n, nb, count, IW, vid, bary,
+                                        front, var, cp, cn, cu, textured, base_color, two_sided,
+                                        P, Nn, B, SG, XY, UV, QB, QA, RW)
+                nq += run_n
+                run_n = 0
             for k in range(1 if whole else 4):
                 bits = 15 if whole else quad_mask(ids, k)
                 if bits == 0:
@@ -323,6 +357,11 @@ def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bar
                         Nn[2, j] = ax * by_ - ay * bx_
                         j += 1
                 count += n
+    if run_n > 0:
+        nb, count = _gather_run(run_t, run_x, qy, run_n, nb, count, IW, vid, bary, front, var,
+                                cp, cn, cu, textured, base_color, two_sided, P, Nn, B, SG, XY,
+                                UV, QB, QA, RW)
+        nq += run_n
     # The row's textured quads: by the vector-lane filters alone where sampler_tag says
     # they take every sample (the tag's length, a constant, keeps one branch).
     # (nb as int64: typed while it still looks like the literal 0, the call would compile
@@ -336,3 +375,88 @@ def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bar
         sample_quads_packed(tdata, toffs, tws, ths, base, q, tcodes, tparams, tborder, nt, UV,
                             QB, QA, LOD, st, use, acc, B)
     return nq, count
+
+
+@njit(cache=True, inline="always")
+def _whole_until(vis, qy, bx, bx_end, raw):
+    """The first block b >= bx of row qy of 2x2 blocks, up to bx_end, that is not wholly
+    inside the buffer and shown as ``raw`` in all four of its pixels of vis."""
+    H, W = vis.shape
+    if qy + 1 >= H:
+        return bx
+    end = min(bx_end, W // 2)
+    r0, r1 = vis[qy], vis[qy + 1]
+    b = bx
+    while b < end:
+        x = np.uint64(2 * b)
+        if r0[x] != raw or r0[x + 1] != raw or r1[x] != raw or r1[x + 1] != raw:
+            break
+        b += 1
+    return b
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _gather_run(t, qx0, qy, n, nb, count, IW, vid, bary, front, var, cp, cn, cu, textured,
+                base_color, two_sided, P, Nn, B, SG, XY, UV, QB, QA, W):
+    """_gather_row for n whole blocks of triangle t side by side, the first at (qx0, qy), of
+    a program that interpolates a position and a normal (PHONG, TOON, GOOCH): the same
+    weights and varyings (quad_weights' and quad_smooth's arithmetic), pixel by pixel in one
+    loop over the run's 4 n pixels, with the triangle's values loaded once. Returns (nb,
+    count) after the run's quads and fragments; W (3, >= 4 n) float64 scratch."""
+    b0, b1, b2, b3, b4, b5 = bary[t, 0], bary[t, 1], bary[t, 2], bary[t, 3], bary[t, 4], \
+        bary[t, 5]
+    iw0, iw1, iw2 = IW[t, 0], IW[t, 1], IW[t, 2]
+    v0, v1, v2 = vid[t, 0], vid[t, 1], vid[t, 2]
+    sign = -_ONE if (two_sided and not front[t]) else _ONE
+    F = 4 * n
+    for i in range(F):
+        # Pixel m = i & 3 of block i >> 2: (qx + (m & 1), qy + (m >> 1)).
+        dx = (qx0 + 2 * (i >> 2) + (i & 1)) + 0.5 - b0
+        dy = (qy + (i >> 1 & 1)) + 0.5 - b1
+        l1 = b2 * dx + b3 * dy
+        l2 = b4 * dx + b5 * dy
+        l0 = 1.0 - l1 - l2
+        p0, p1, p2 = l0 * iw0, l1 * iw1, l2 * iw2
+        s = p0 + p1 + p2
+        W[0, i], W[1, i], W[2, i] = p0 / s, p1 / s, p2 / s
+    # (Into slices of the buffers: indices that start at 0 let the compiler store to
+    # consecutive places, where at + i, which could wrap around, would make it scatter.)
+    for c in range(3):
+        _smooth_run(W, F, var[v0, cp + c], var[v1, cp + c], var[v2, cp + c],
+                    P[c, count:count + F])
+        _smooth_run(W, F, var[v0, cn + c], var[v1, cn + c], var[v2, cn + c],
+                    Nn[c, count:count + F])
+    sg, xs, ys = SG[count:count + F], XY[0, count:count + F], XY[1, count:count + F]
+    for i in range(F):
+        sg[i] = sign
+        xs[i] = qx0 + 2 * (i >> 2) + (i & 1)
+        ys[i] = qy + (i >> 1 & 1)
+    if textured:
+        # Each pixel's (s, t), interleaved: block j's pixels are UV[nb + j].
+        st = UV.reshape(-1)[8 * nb:8 * nb + 2 * F]
+        u0, u1, u2 = var[v0, cu], var[v1, cu], var[v2, cu]
+        t0, t1, t2 = var[v0, cu + 1], var[v1, cu + 1], var[v2, cu + 1]
+        w0, w1, w2 = W[0], W[1], W[2]
+        for i in range(F):
+            st[2 * i] = np.float32(w0[i] * u0 + w1[i] * u1 + w2[i] * u2)
+            st[2 * i + 1] = np.float32(w0[i] * t0 + w1[i] * t1 + w2[i] * t2)
+        qb, qa = QB[nb:nb + n], QA[nb:nb + n]
+        for j in range(n):
+            qb[j] = 15
+            qa[j] = count + 4 * j
+        nb += n
+    else:
+        for c in range(4):
+            bc = B[c, count:count + F]
+            for i in range(F):
+                bc[i] = base_color[c]
+    return nb, count + F
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def _smooth_run(W, F, a0, a1, a2, out):
+    """out[i] = float32(W[0, i] a0 + W[1, i] a1 + W[2, i] a2), i < F (quad_smooth's
+    arithmetic)."""
+    w0, w1, w2 = W[0], W[1], W[2]
+    for i in range(F):
+        out[i] = np.float32(w0[i] * a0 + w1[i] * a1 + w2[i] * a2)
