@@ -32,6 +32,9 @@ from .simd import (pack_pixels, quad_smooth, quad_smooth_packed, quad_smooth_pai
 # lane works down neighbouring rows, whose texels are still in the cache.
 LANES = 64
 BAND = 8
+# Runs of at least this many whole blocks of one triangle along a row are interpolated
+# together (_gather_run); fewer, as quads one by one, which is faster for them.
+RUN_MIN = 4
 _ONE = np.float32(1.0)
 # What the fragment stage computes (the built-in fragment shaders it stands for).
 PHONG = 0  # phong_fragment: lighting from the interpolated position and normal
@@ -259,22 +262,24 @@ def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bar
             if whole and ids[0] < 0:
                 continue
             if runs and whole:
+                # The blocks after it in the tile that the triangle covers whole join it
+                # without the steps above; a run shorter than RUN_MIN blocks (of a small
+                # triangle) is gathered block by block instead, below.
+                more = _whole_until(vis, qy, bx, bx_end, ids[0] + first) - bx
                 if run_n > 0 and ids[0] == run_t and qx == run_x + 2 * run_n:
-                    run_n += 1
-                else:
+                    run_n += 1 + more
+                    bx += more
+                    continue
+                if more + 1 >= RUN_MIN:
                     if run_n > 0:
                         nb, count = _gather_run(run_t, run_x, qy, run_n, nb, count, IW, vid,
                                                 bary, front, var, cp, cn, cu, textured,
                                                 base_color, two_sided, P, Nn, B, SG, XY, UV, QB,
                                                 QA, RW)
                         nq += run_n
-                    run_t, run_x, run_n = ids[0], qx, np.int64(1)
-                # The blocks after it in the tile that the triangle covers whole join the
-                # run without the steps above.
-                end = _whole_until(vis, qy, bx, bx_end, run_t + first)
-                run_n += end - bx
-                bx = end
-                continue
+                    run_t, run_x, run_n = ids[0], qx, 1 + more
+                    bx += more
+                    continue
             if run_n > 0:
                 nb, count = _gather_run(run_t, run_x, qy, run_n, nb, count, IW, vid, bary,
                                         front, var, cp, cn, cu, textured, base_color, two_sided,
