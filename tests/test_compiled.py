@@ -101,6 +101,10 @@ CASES = {
     "colour mask": dict(material=Material(base_color=_texture()),
                         color_mask=(True, False, True, False)),
     "culling front faces": dict(material=Material(base_color=(0.5, 0.5, 0.9)), cull="front"),
+    # Odd width and height over three tiles: runs of whole blocks that cross tiles and reach
+    # the last column, whose blocks lie half outside.
+    "textured, odd size over three tiles": dict(material=Material(base_color=_texture()),
+                                                size=(141, 75)),
 }
 
 
@@ -215,7 +219,8 @@ def test_compiled_phong_matches_the_numpy_shaders(name):
 OTHER_CASES = ("textured, trilinear", "textured, trilinear, power-of-two sizes",
                "constant, phong model, all light kinds",
                "no culling, one-sided", "no culling, two-sided", "colour mask",
-               "textured, nearest, mirrored, odd size", "no lights")
+               "textured, nearest, mirrored, odd size", "no lights",
+               "textured, odd size over three tiles")
 
 
 @pytest.mark.parametrize("program", ["gouraud", "flat", "unlit", "toon", "gooch", "faceted"])
