@@ -24,8 +24,8 @@ from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
 from .ops import _clamp01, fill_row
 from .raster import TILE, block_ids, quad_mask
 from .sampling import filters_in_lanes, sample_quads_packed, sample_quads_packed_in_lanes
-from .simd import (pack_pixels, quad_smooth, quad_smooth_packed, quad_smooth_pairs,
-                   quad_weights, store_rgba)
+from .simd import (pack_pixels, pixel_weights, quad_smooth, quad_smooth_packed,
+                   quad_smooth_pairs, quad_weights, store_rgba)
 
 # Bands of BAND rows of 2x2 blocks are dealt to LANES lanes in turn, so every thread gets
 # work from the whole height of the image (the costly rows are rarely spread evenly), while a
@@ -416,14 +416,9 @@ def _gather_run(t, qx0, qy, n, nb, count, IW, vid, bary, front, var, cp, cn, cu,
     F = 4 * n
     for i in range(F):
         # Pixel m = i & 3 of block i >> 2: (qx + (m & 1), qy + (m >> 1)).
-        dx = (qx0 + 2 * (i >> 2) + (i & 1)) + 0.5 - b0
-        dy = (qy + (i >> 1 & 1)) + 0.5 - b1
-        l1 = b2 * dx + b3 * dy
-        l2 = b4 * dx + b5 * dy
-        l0 = 1.0 - l1 - l2
-        p0, p1, p2 = l0 * iw0, l1 * iw1, l2 * iw2
-        s = p0 + p1 + p2
-        W[0, i], W[1, i], W[2, i] = p0 / s, p1 / s, p2 / s
+        W[0, i], W[1, i], W[2, i] = pixel_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2,
+                                                  qx0 + 2 * (i >> 2) + (i & 1),
+                                                  qy + (i >> 1 & 1))
     # (Into slices of the buffers: indices that start at 0 let the compiler store to
     # consecutive places, where at + i, which could wrap around, would make it scatter.)
     for c in range(3):

@@ -13,6 +13,8 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic, overload
 
+from . import njit
+
 # --- Definitions -------------------------------------------------------------------------
 
 
@@ -142,14 +144,23 @@ def quad_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, qx, qy, pw):
     quad at (qx, qy), from the barycentric planes b0..b5 of ``raster.barycentrics`` and the
     vertices' 1 / w (the arithmetic of ``interp.interpolate_quads``)."""
     for m in range(4):
-        dx = (qx + (m & 1)) + 0.5 - b0
-        dy = (qy + (m >> 1)) + 0.5 - b1
-        l1 = b2 * dx + b3 * dy
-        l2 = b4 * dx + b5 * dy
-        l0 = 1.0 - l1 - l2
-        p0, p1, p2 = l0 * iw0, l1 * iw1, l2 * iw2
-        s = p0 + p1 + p2
-        pw[0, m], pw[1, m], pw[2, m] = p0 / s, p1 / s, p2 / s
+        pw[0, m], pw[1, m], pw[2, m] = pixel_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2,
+                                                     qx + (m & 1), qy + (m >> 1))
+
+
+@njit(cache=True, inline="always")
+def pixel_weights(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, x, y):
+    """The perspective-correct weights of the three vertices at pixel (x, y), its centre
+    (x + 1/2, y + 1/2): the arithmetic of :func:`quad_weights` at one pixel (for loops
+    over many pixels that the compiler vectorizes)."""
+    dx = x + 0.5 - b0
+    dy = y + 0.5 - b1
+    l1 = b2 * dx + b3 * dy
+    l2 = b4 * dx + b5 * dy
+    l0 = 1.0 - l1 - l2
+    p0, p1, p2 = l0 * iw0, l1 * iw1, l2 * iw2
+    s = p0 + p1 + p2
+    return p0 / s, p1 / s, p2 / s
 
 
 def quad_coords(b0, b1, b2, b3, b4, b5, iw0, iw1, iw2, z0, z1, z2, qx, qy, pw, coord, f0):
