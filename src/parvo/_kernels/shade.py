@@ -224,7 +224,8 @@ def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bar
     """Quads of one row of 2x2 blocks: interpolate and sample each covered fragment into the
     buffers (B base colour, XY pixel; PHONG: P position, Nn normal, SG normal sign; GOURAUD:
     D, S the light of the fragment's side). Textured quads are listed in UV, QB, QA and
-    sampled after the row's last quad.
+    sampled after the row's last quad. RW (3, cap) float64: scratch for the weights of a
+    run of whole blocks (:func:`_gather_run`).
 
     Returns (quads, fragments).
     """
