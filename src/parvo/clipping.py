@@ -88,12 +88,10 @@ def clip_triangles(position, varyings, modes, triangles, viewport):
     # Classify with outcodes; triangles with a non-finite vertex are dropped and counted
     # (GL leaves them undefined).
     cls = _k.classify_triangles(position, g, W_EPSILON, triangles)
-    if cls is None:  # every vertex inside, so every triangle
+    counts = None if cls is None else _k.count_classes(cls)
+    if cls is None or counts[_k.INSIDE] == len(triangles):  # (None: every vertex inside)
         return ClipResult(position, varyings, triangles, _identity(len(triangles)), 0, 0, 0)
-    counts = _k.count_classes(cls)
     n_nonfinite, n_outside = int(counts[_k.NONFINITE]), int(counts[_k.OUTSIDE])
-    if counts[_k.INSIDE] == len(triangles):
-        return ClipResult(position, varyings, triangles, _identity(len(triangles)), 0, 0, 0)
     keep = np.flatnonzero(cls == _k.INSIDE)
     to_clip = np.flatnonzero(cls == _k.CROSSING)
     if len(to_clip) == 0:

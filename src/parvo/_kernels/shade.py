@@ -262,31 +262,25 @@ def _gather_row(program, sampler, by, vis, first, start, ntx, IW, vid, prov, bar
             whole = ids[0] == ids[1] and ids[0] == ids[2] and ids[0] == ids[3]
             if whole and ids[0] < 0:
                 continue
-            if runs and whole:
-                # The blocks after it in the tile that the triangle covers whole join it
-                # without the steps above; a run shorter than RUN_MIN blocks (of a small
-                # triangle) is gathered block by block instead, below.
-                more = _whole_until(vis, qy, bx, bx_end, ids[0] + first) - bx
-                if run_n > 0 and ids[0] == run_t and qx == run_x + 2 * run_n:
-                    run_n += 1 + more
-                    bx += more
-                    continue
-                if more + 1 >= RUN_MIN:
-                    if run_n > 0:
-                        nb, count = _gather_run(run_t, run_x, qy, run_n, nb, count, IW, vid,
-                                                bary, front, var, cp, cn, cu, textured,
-                                                base_color, two_sided, P, Nn, B, SG, XY, UV, QB,
-                                                QA, RW)
-                        nq += run_n
-                    run_t, run_x, run_n = ids[0], qx, 1 + more
-                    bx += more
-                    continue
-            if run_n > 0:
+            # A block that does not extend the run before it ends the run, which is gathered.
+            extends = run_n > 0 and whole and ids[0] == run_t and qx == run_x + 2 * run_n
+            if run_n > 0 and not extends:
                 nb, count = _gather_run(run_t, run_x, qy, run_n, nb, count, IW, vid, bary,
                                         front, var, cp, cn, cu, textured, base_color, two_sided,
                                         P, Nn, B, SG, XY, UV, QB, QA, RW)
                 nq += run_n
                 run_n = 0
+            if runs and whole:
+                # The blocks after it in the tile that the triangle covers whole join it
+                # without the steps above; a run shorter than RUN_MIN blocks (of a small
+                # triangle) is gathered block by block instead, below.
+                more = _whole_until(vis, qy, bx, bx_end, ids[0] + first) - bx
+                if extends or more + 1 >= RUN_MIN:
+                    if not extends:
+                        run_t, run_x = ids[0], qx
+                    run_n += 1 + more
+                    bx += more
+                    continue
             for k in range(1 if whole else 4):
                 bits = 15 if whole else quad_mask(ids, k)
                 if bits == 0:
