@@ -238,6 +238,7 @@ def pack_pixels(qx, qy, bits, out, at):
 _I64 = ir.IntType(64)
 _D4 = ir.VectorType(ir.DoubleType(), 4)
 _F4 = ir.VectorType(ir.FloatType(), 4)
+_D8 = ir.VectorType(ir.DoubleType(), 8)
 _SPLAT = ir.Constant(ir.VectorType(ir.IntType(32), 4), [0] * 4)
 
 
@@ -316,47 +317,76 @@ def _blend_texel(typingctx, acc, m, data, k, w):
 
 
 def _repeat_texels(context, builder, level_args, level_t, lanes):
-    """The texel rows and weights of the LINEAR repeat filter of each level (off, w, h,
-    weight) at the fragments' s and t (``lanes``, two <4 x double>): [<4 x i64>], [<4 x
-    double>], four of each a level, in the order the blends add them."""
-    i64x4 = ir.VectorType(_I64, 4)
-    floor = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_D4, [_D4]),
-                                           "llvm.floor.v4f64")
+    """The texels and weights of the LINEAR repeat filter of each level (off, w, h, weight)
+    at the fragments' s and t (``lanes``, two <4 x double>): [<4 x i64>] (each texel's first
+    element in ``data``, 4 x its row), [<4 x double>], four of each a level, in the order the
+    blends add them. Two levels are computed together, as the 8 lanes of one vector (level
+    l's in lanes 4 l .. 4 l + 3): the same operations lane by lane."""
+    i32 = ir.IntType(32)
+    n = 4 * len(level_args)
+    d, q = ir.VectorType(ir.DoubleType(), n), ir.VectorType(_I64, n)
+    floor = cgutils.get_or_insert_function(builder.module, ir.FunctionType(d, [d]),
+                                           f"llvm.floor.v{n}f64")
     cttz = cgutils.get_or_insert_function(
         builder.module, ir.FunctionType(_I64, [_I64, ir.IntType(1)]), "llvm.cttz.i64")
-    half, one = ir.Constant(_D4, [0.5] * 4), ir.Constant(_D4, [1.0] * 4)
+    half, one = ir.Constant(d, [0.5] * n), ir.Constant(d, [1.0] * n)
 
-    def axis(c, n):
-        # _linear_axis(c * n, n, repeat) for a power of two n.
-        c = builder.fsub(builder.fmul(c, builder.sitofp(_splat(builder, n, i64x4), _D4)),
-                         half)
+    def per_level(values, vector):
+        # Lanes 4 l .. 4 l + 3 = values[l].
+        v = ir.Constant(vector, ir.Undefined)
+        for lv, x in enumerate(values):
+            v = builder.insert_element(v, x, ir.Constant(i32, 4 * lv))
+        return builder.shuffle_vector(v, ir.Constant(vector, ir.Undefined), ir.Constant(
+            ir.VectorType(i32, n), [4 * (i // 4) for i in range(n)]))
+
+    def consts(x):
+        return ir.Constant(q, [x] * n)
+
+    levels = [[context.cast(builder, v, t, types.int64) for v, t in zip(args[:3], types_[:3])]
+              for args, types_ in zip(level_args, level_t)]
+    wv = per_level([context.cast(builder, args[3], types_[3], types.float64)
+                    for args, types_ in zip(level_args, level_t)], d)
+    # Each fragment's s and t in the lanes of every level.
+    st = [builder.shuffle_vector(c, ir.Constant(_D4, ir.Undefined), ir.Constant(
+        ir.VectorType(i32, n), [i % 4 for i in range(n)])) for c in lanes]
+
+    def axis(c, size, scale):
+        # _linear_axis(c * size, size, repeat) for powers of two: i0, i1 (times 4 where
+        # ``scale``: the first elements of those texels of a row) and alpha.
+        c = builder.fsub(builder.fmul(c, builder.sitofp(size, d)), half)
         f = builder.call(floor, [c])
-        mask = _splat(builder, builder.sub(n, ir.Constant(_I64, 1)), i64x4)
-        i0 = builder.and_(builder.fptosi(f, i64x4), mask)
-        i1 = builder.and_(builder.add(i0, ir.Constant(i64x4, [1] * 4)), mask)
+        mask = builder.sub(size, consts(1))
+        i0 = builder.fptosi(f, q)
+        if scale:
+            mask = builder.shl(mask, consts(2))
+            i0 = builder.shl(i0, consts(2))
+        i0 = builder.and_(i0, mask)
+        i1 = builder.and_(builder.add(i0, consts(4 if scale else 1)), mask)
         return i0, i1, builder.fsub(c, f)
 
-    texels, weights = [], []
-    for (off, w, h, weight), types_ in zip(level_args, level_t):
-        off, w, h = (context.cast(builder, v, t, types.int64)
-                     for v, t in zip((off, w, h), types_[:3]))
-        i0, i1, fa = axis(lanes[0], w)
-        j0, j1, fb = axis(lanes[1], h)
-        wv = _f64(context, builder, weight, types_[3])
-        wa0 = builder.fmul(wv, builder.fsub(one, fa))
-        wa1 = builder.fmul(wv, fa)
-        nb = builder.fsub(one, fb)
-        weights += [builder.fmul(wa0, nb), builder.fmul(wa1, nb), builder.fmul(wa0, fb),
-                    builder.fmul(wa1, fb)]
-        # Rows j w as shifts, w being a power of two.
-        shift = _splat(builder, builder.call(cttz, [w, ir.Constant(ir.IntType(1), 1)]),
-                       i64x4)
-        offv = _splat(builder, off, i64x4)
-        r0 = builder.add(offv, builder.shl(j0, shift))
-        r1 = builder.add(offv, builder.shl(j1, shift))
-        texels += [builder.add(r0, i0), builder.add(r0, i1), builder.add(r1, i0),
-                   builder.add(r1, i1)]
-    return texels, weights
+    w = per_level([lv[1] for lv in levels], q)
+    i0, i1, fa = axis(st[0], w, True)
+    j0, j1, fb = axis(st[1], per_level([lv[2] for lv in levels], q), False)
+    wa0 = builder.fmul(wv, builder.fsub(one, fa))
+    wa1 = builder.fmul(wv, fa)
+    nb = builder.fsub(one, fb)
+    weights = [builder.fmul(wa0, nb), builder.fmul(wa1, nb), builder.fmul(wa0, fb),
+               builder.fmul(wa1, fb)]
+    # Row j starts at element 4 (off + j w): shifts, w being a power of two.
+    shift = per_level([builder.add(builder.call(cttz, [lv[1], ir.Constant(ir.IntType(1), 1)]),
+                                   ir.Constant(_I64, 2)) for lv in levels], q)
+    start = per_level([builder.shl(lv[0], ir.Constant(_I64, 2)) for lv in levels], q)
+    r0 = builder.add(start, builder.shl(j0, shift))
+    r1 = builder.add(start, builder.shl(j1, shift))
+    texels = [builder.add(r0, i0), builder.add(r0, i1), builder.add(r1, i0),
+              builder.add(r1, i1)]
+
+    def level(v, lv):
+        return builder.shuffle_vector(v, ir.Constant(v.type, ir.Undefined), ir.Constant(
+            ir.VectorType(i32, 4), list(range(4 * lv, 4 * lv + 4))))
+
+    return ([level(k, lv) for lv in range(len(levels)) for k in texels],
+            [level(x, lv) for lv in range(len(levels)) for x in weights])
 
 
 def _levels(args, arg_types):
@@ -365,11 +395,41 @@ def _levels(args, arg_types):
             [arg_types[i:i + 4] for i in range(0, len(arg_types), 4)])
 
 
-def _lane_parts(builder, texels, weights, m):
-    """Lane m's texel rows (i64) and splatted weights (<4 x double>)."""
-    lane = ir.Constant(ir.IntType(32), m)
-    return ([builder.extract_element(k, lane) for k in texels],
-            [_splat(builder, builder.extract_element(x, lane), _D4) for x in weights])
+def _pair_lanes(builder, v, half):
+    """Lanes 2 half and 2 half + 1 of a 4-lane vector, each repeated four times (8 lanes):
+    a pair of fragments' values against their eight channels."""
+    i32 = ir.IntType(32)
+    picks = [2 * half] * 4 + [2 * half + 1] * 4
+    return builder.shuffle_vector(v, ir.Constant(v.type, ir.Undefined),
+                                  ir.Constant(ir.VectorType(i32, 8), picks))
+
+
+def _add_texels_pairs(context, builder, sums, data_t, data, texels, weights):
+    """sums[h] + w data[k, :] for the taps' (k, w) in turn, all four fragments of a quad at
+    once: sums (two <8 x double>, fragments 0, 1 and 2, 3, each its four channels), the
+    taps' ``texels`` and ``weights`` (<4 x i64>, <4 x double>, a fragment a lane). Lane by
+    lane the operations and their order are :func:`_add_texels`'s. A texel is given by its
+    first element in ``data``, whose rows are 4 float32 (its shape is (total, 4)): row k's
+    at 4 k. (A 512-bit vector a pair of fragments: on a processor with 512-bit units, half
+    the instructions of a vector a fragment.)
+    """
+    i32 = ir.IntType(32)
+    base = context.make_array(data_t)(context, builder, data).data
+    sums = list(sums)
+    for start, w in zip(texels, weights):
+        for h in range(2):
+            pair = [builder.load(builder.bitcast(
+                builder.gep(base, [builder.extract_element(start, ir.Constant(i32, m))]),
+                _F4.as_pointer()), align=4) for m in (2 * h, 2 * h + 1)]
+            texel = builder.fpext(builder.shuffle_vector(
+                pair[0], pair[1], ir.Constant(ir.VectorType(i32, 8), list(range(8)))), _D8)
+            sums[h] = builder.fadd(sums[h], builder.fmul(_pair_lanes(builder, w, h), texel))
+    return sums
+
+
+def _pair_mask(builder, mask):
+    """<4 x i1> (a fragment a lane) as <8 x i1> for each pair of :func:`_add_texels_pairs`."""
+    return [_pair_lanes(builder, mask, h) for h in range(2)]
 
 
 def _repeat_codegen(context, builder, sig, args):
@@ -391,11 +451,14 @@ def _repeat_codegen(context, builder, sig, args):
                                                          [0] * 4))
     lanes = [builder.select(used, c, ir.Constant(_D4, [0.0] * 4)) for c in lanes]
     texels, weights = _repeat_texels(context, builder, *_levels(level_args, level_t), lanes)
-    for m in range(4):
-        with builder.if_then(builder.extract_element(used, ir.Constant(ir.IntType(32), m))):
-            ks, ws = _lane_parts(builder, texels, weights, m)
-            _blend(context, builder, acc_t, acc, ir.Constant(_I64, m), types.int64, data_t,
-                   data, ks, ws)
+    # Every lane is blended (a lane not sampled reads texels of s = t = 0, in the level);
+    # the sums of those sampled are stored.
+    rows = [builder.bitcast(_row(context, builder, acc_t, acc, ir.Constant(_I64, 2 * h),
+                                 types.int64, _D4), _D8.as_pointer()) for h in range(2)]
+    old = [builder.load(r, align=8) for r in rows]
+    new = _add_texels_pairs(context, builder, old, data_t, data, texels, weights)
+    for r, o, n, u in zip(rows, old, new, _pair_mask(builder, used)):
+        builder.store(builder.select(u, n, o), r, align=8)
     return context.get_dummy_value()
 
 
@@ -492,13 +555,17 @@ def _sample_quad_code(context, builder, data, data_t, level_args, level_t, st, c
         c = builder.select(builder.fcmp_ordered("<", c, hi), c, hi)
         lanes.append(builder.select(used, c, zero4))
     texels, weights = _repeat_texels(context, builder, *_levels(level_args, level_t), lanes)
+    # Every lane is blended from zero (a lane not sampled reads texels of s = t = 0); those
+    # not sampled give 0.
+    zero8 = ir.Constant(_D8, [0.0] * 8)
+    sums = _add_texels_pairs(context, builder, [zero8, zero8], data_t, data, texels, weights)
+    i32 = ir.IntType(32)
     rows = []
-    for m in range(4):
-        sample = cgutils.alloca_once_value(builder, zero4)
-        with builder.if_then(builder.extract_element(used, ir.Constant(ir.IntType(32), m))):
-            ks, ws = _lane_parts(builder, texels, weights, m)
-            builder.store(_add_texels(context, builder, zero4, data_t, data, ks, ws), sample)
-        rows.append(builder.fptrunc(builder.load(sample), _F4))
+    for s, u in zip(sums, _pair_mask(builder, used)):
+        pair = builder.fptrunc(builder.select(u, s, zero8), ir.VectorType(ir.FloatType(), 8))
+        rows += [builder.shuffle_vector(pair, ir.Constant(pair.type, ir.Undefined),
+                                        ir.Constant(ir.VectorType(i32, 4), list(range(c, c + 4))))
+                 for c in (0, 4)]
     store(context, builder, rows, covered, out_t, out, at, at_t)
 
 
