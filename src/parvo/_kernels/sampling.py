@@ -317,10 +317,12 @@ def _isotropic_lods(k0, n, uv, wb, hb, bias, params, lod):
     and lod[0, k] is 0: lambda = min(max(lambda_base, min_lod), max_lod) is then either
     min(min_lod, max_lod), whatever lambda_base is (min_lod > 0), or <= 0, magnification,
     whose level does not depend on lambda; lambda_base = 0 gives the same levels."""
-    unbiased = params[0] + bias == 0.0
+    # The scale factors first, in a loop the compiler vectorizes, then their logarithms.
     for k in range(n):
         dsdx, dtdx, dsdy, dtdy = _differences(uv, k0 + k)
-        lod[0, k] = _isotropic_lod(dsdx, dtdx, dsdy, dtdy, wb, hb, unbiased)
+        rx, ry = _axes(dsdx, dtdx, dsdy, dtdy, wb, hb)
+        lod[0, k] = max(rx, ry)
+    _log2_rhos(n, params[0] + bias == 0.0, lod)
 
 
 @njit(cache=True, inline="always")
@@ -333,6 +335,17 @@ def _isotropic_lods_planes(k0, n, uvp, wb, hb, bias, params, lod):
         lod[0, k] = _isotropic_lod(np.float64(uvp[0, j + 1]) - s0, np.float64(uvp[1, j + 1]) - t0,
                                    np.float64(uvp[0, j + 2]) - s0, np.float64(uvp[1, j + 2]) - t0,
                                    wb, hb, unbiased)
+
+
+@njit(cache=True, inline="always")
+def _log2_rhos(n, unbiased, lod):
+    # lod[0, k] = _isotropic_lod of the scale factor rho there, k < n.
+    for k in range(n):
+        rho = lod[0, k]
+        if unbiased and rho <= 1.0:
+            lod[0, k] = 0.0
+        else:
+            lod[0, k] = math.log2(rho) if rho > 0 else -math.inf
 
 
 @njit(cache=True, inline="always")
