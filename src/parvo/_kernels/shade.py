@@ -93,8 +93,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
     lane0 = 0 .. step - 1 (it releases the GIL) to use them all. A Python thread pool rather
     than a parallel loop, whose body Numba compiles very slowly.
     """
-    H, W = vis.shape
-    nby = (H + 1) // 2
+    W = vis.shape[1]
     # A row of blocks holds at most 2 W covered fragments; a quad's stores of one value to
     # all four lanes may reach 3 past them.
     cap = 2 * W + 8
@@ -114,7 +113,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
     D = np.empty((3, cap), np.float32)
     S = np.empty((3, cap), np.float32)
     T = np.empty((10, cap), np.float32)
-    W = np.empty((2, cap))
+    W2 = np.empty((2, cap))
     # The textured quads of a row, sampled together once it is gathered: their coordinates,
     # coverage and first column in B; LOD: their footprints.
     UV = np.empty((cap, 4, 2), np.float32)
@@ -122,6 +121,27 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
     QA = np.empty(cap, np.int64)
     LOD = np.empty((4, cap))
     RW = np.empty((3, cap))  # the weights of a run of whole blocks (_gather_run)
+    _shade_lanes(program, kernel, sampler, vis, first, start, ntx, IW, vid, prov, bary, front,
+                 var, cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
+                 tborder, base_color, specular, emission, ambient, kind, position, to_light,
+                 spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
+                 phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
+                 clear, counts, claims, cool, warm, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY,
+                 D, S, T, W2, UV, QB, QA, LOD, RW)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", _nrt=False)
+def _shade_lanes(program, kernel, sampler, vis, first, start, ntx, IW, vid, prov, bary, front,
+                 var, cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
+                 tborder, base_color, specular, emission, ambient, kind, position, to_light,
+                 spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
+                 phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
+                 clear, counts, claims, cool, warm, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY,
+                 D, S, T, W, UV, QB, QA, LOD, RW):
+    """shade_visible's lanes, with the scratch it allocated: compiled without reference
+    counting, so that the calls for each row, with their many arrays, do not count
+    references to each (atomic operations on counts the threads share)."""
+    nby = (vis.shape[0] + 1) // 2
     while True:
         lane = claim(claims)
         if lane >= LANES:
