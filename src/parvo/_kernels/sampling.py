@@ -328,34 +328,25 @@ def _isotropic_lods(k0, n, uv, wb, hb, bias, params, lod):
 @njit(cache=True, inline="always")
 def _isotropic_lods_planes(k0, n, uvp, wb, hb, bias, params, lod):
     """:func:`_isotropic_lods` for coordinates in planes: uvp (2, F), s then t."""
-    unbiased = params[0] + bias == 0.0
     for k in range(n):
         j = 4 * (k0 + k)
         s0, t0 = np.float64(uvp[0, j]), np.float64(uvp[1, j])
-        lod[0, k] = _isotropic_lod(np.float64(uvp[0, j + 1]) - s0, np.float64(uvp[1, j + 1]) - t0,
-                                   np.float64(uvp[0, j + 2]) - s0, np.float64(uvp[1, j + 2]) - t0,
-                                   wb, hb, unbiased)
+        rx, ry = _axes(np.float64(uvp[0, j + 1]) - s0, np.float64(uvp[1, j + 1]) - t0,
+                       np.float64(uvp[0, j + 2]) - s0, np.float64(uvp[1, j + 2]) - t0, wb, hb)
+        lod[0, k] = max(rx, ry)
+    _log2_rhos(n, params[0] + bias == 0.0, lod)
 
 
 @njit(cache=True, inline="always")
 def _log2_rhos(n, unbiased, lod):
-    # lod[0, k] = _isotropic_lod of the scale factor rho there, k < n.
+    # lod[0, k] = lambda_base = log2 of the scale factor rho there, k < n (0 where magnified
+    # and unbiased: see _isotropic_lods).
     for k in range(n):
         rho = lod[0, k]
         if unbiased and rho <= 1.0:
             lod[0, k] = 0.0
         else:
             lod[0, k] = math.log2(rho) if rho > 0 else -math.inf
-
-
-@njit(cache=True, inline="always")
-def _isotropic_lod(dsdx, dtdx, dsdy, dtdy, wb, hb, unbiased):
-    # One quad's lambda_base for _isotropic_lods (0 where magnified and unbiased).
-    rx, ry = _axes(dsdx, dtdx, dsdy, dtdy, wb, hb)
-    rho = max(rx, ry)
-    if unbiased and rho <= 1.0:
-        return 0.0
-    return math.log2(rho) if rho > 0 else -math.inf
 
 
 @njit(cache=True, inline="always")
