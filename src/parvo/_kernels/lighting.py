@@ -109,7 +109,19 @@ def pow_batch_into(count, x, s, out, work):
         for i in range(count):
             out[i] = pow32(x[i], s)
         return
-    y, b = work[0], work[1]
+    # In blocks of POW_BLOCK points, whose passes stay in the first-level cache.
+    for i0 in range(0, count, POW_BLOCK):
+        n = min(POW_BLOCK, count - i0)
+        _whole_powers(n, x[i0:i0 + n], sd, out[i0:i0 + n], work[0, :n], work[1, :n])
+
+
+# pow_batch_into takes the points this many at a time.
+POW_BLOCK = 512
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _whole_powers(count, x, sd, out, y, b):
+    # pow_batch_into's passes for a whole exponent sd over points 0 .. count - 1.
     for i in range(count):
         y[i] = 1.0
         b[i] = np.float64(max0(x[i]))
