@@ -108,6 +108,35 @@ def test_reading_or_clearing_the_colours_shades_the_waiting_draws():
     assert (fb.to_array() == [255, 0, 0, 255]).all()
 
 
+@pytest.mark.parametrize("size", [(80, 60), (81, 61), (37, 130)])
+@pytest.mark.parametrize("threads", [1, 2])
+def test_the_last_waiting_draw_writes_the_8_bit_image_as_it_shades(size, threads, monkeypatch):
+    # to_array with draws waiting: the last one writes the 8-bit image row by row as it
+    # shades, and no pass over the colour buffer is made. The same image as that pass gives
+    # (odd sizes: a last row of 2x2 blocks with one row of pixels), on any thread count.
+    from parvo._kernels import ops
+
+    passes = []
+    convert = ops.to_unorm8
+    monkeypatch.setattr(ops, "to_unorm8", lambda *a: passes.append(a) or convert(*a))
+    material = Material(base_color=_texture())
+    before = parvo.get_num_threads()
+    parvo.set_num_threads(threads)
+    try:
+        fb, _ = _render([programs.phong, programs.toon, programs.phong], material, size=size)
+        assert len(fb._waiting) == 3
+        image = fb.to_array()
+    finally:
+        parvo.set_num_threads(before)
+    assert not passes and not fb._waiting
+    expected = np.empty_like(image)
+    convert(0, 1, fb.color, expected)
+    assert image.shape == (size[1], size[0], 4)
+    assert image.tobytes() == expected.tobytes()
+    # Nothing waiting: the pass over the colour buffer, the same image.
+    assert fb.to_array().tobytes() == expected.tobytes() and passes
+
+
 def test_each_frame_reuses_the_setup_arrays_of_the_draws_that_waited():
     # The waiting draws keep their setup until they are shaded; the next frame's draws take
     # the same sets, rather than fresh memory.

@@ -147,15 +147,26 @@ class Framebuffer:
     def defer(self, shade):
         """Call ``shade()`` (a draw's fragment shading, after its visibility went into the
         buffer :meth:`defer_batch` gave) when the colours are next needed, after the shading of
-        the draws that wait before it."""
+        the draws that wait before it. ``shade(image=out)`` must also write the 8-bit image
+        of the whole colour buffer into ``out`` as :meth:`to_array` would, once the draw's
+        fragments are written (see :meth:`flush`)."""
         self._waiting.append(shade)
 
-    def flush(self):
-        """Shade the draws that wait, in draw order (reading ``color`` does it too)."""
+    def flush(self, image=None):
+        """Shade the draws that wait, in draw order (reading ``color`` does it too). With
+        ``image`` (H, W, 4) uint8 and a draw waiting, the last one writes the colour buffer's
+        8-bit image into it as it shades, row by row while the row is in the cache; returns
+        whether it did."""
+        wrote = False
         while self._waiting:
             waiting, self._waiting = self._waiting, []
-            for shade in waiting:
-                shade()
+            for i, shade in enumerate(waiting):
+                wrote = image is not None and i == len(waiting) - 1
+                if wrote:
+                    shade(image=image)
+                else:
+                    shade()
+        return wrote
 
     def return_color_clear(self, value):
         """Keep the clear colour that :meth:`take_color_clear` gave, unwritten again: reading
@@ -228,8 +239,11 @@ class Framebuffer:
             from .pipeline import in_lanes
 
             # round(c * 255) in float64: 0.7f * 255 = 178.4999... rounds to 178, as in GL.
-            out = np.empty(self.color.shape, np.uint8)
-            in_lanes(to_unorm8, self.color, out)
+            out = np.empty(self._color.shape, np.uint8)
+            # The last waiting draw writes it as it shades (a clear before the draws is written
+            # by the first of them, so all is written); else a pass over the colour buffer.
+            if not (self.flush(out) and self._clear_color is None):
+                in_lanes(to_unorm8, self.color, out)
             return out
         if dtype in ("float32", np.float32):
             return self.color[::-1].copy()

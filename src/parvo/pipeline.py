@@ -516,10 +516,11 @@ def _chunk_inputs(layout, n, source=np.int64):
 _COVERED = np.array([bin(m).count("1") for m in range(16)], np.int64)
 
 
-def _shade_later(stats, stage, framebuffer, vis, setup, clipped, state, base):
-    """The compiled stage of a draw whose shading waited: its pixels still seen in ``vis``."""
+def _shade_later(stats, stage, framebuffer, vis, setup, clipped, state, base, image=None):
+    """The compiled stage of a draw whose shading waited: its pixels still seen in ``vis``
+    (and the 8-bit ``image`` of the colours, if given: see ``Framebuffer.flush``)."""
     stats._waiting = None
-    stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state, base)
+    stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state, base, image)
 
 
 def _count(stats, quads, kill):

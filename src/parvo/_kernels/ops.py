@@ -161,12 +161,17 @@ def to_unorm8(lane0, step, color, out):
     floor(c * 255 + 1/2) in float64, as GL converts to RGBA8 (and as NumPy would). Both
     buffers are C-contiguous; each row is one flat loop, which vectorizes.
     """
-    H = color.shape[0]
-    for y in range(lane0, H, step):
-        src = color[y].ravel()
-        dst = out[H - 1 - y].ravel()
-        for i in range(src.shape[0]):
-            dst[i] = np.uint8(np.int64(np.floor(np.float64(src[i]) * 255.0 + 0.5)))
+    for y in range(lane0, color.shape[0], step):
+        unorm8_row(color, y, out)
+
+
+@njit(cache=True, inline="always")
+def unorm8_row(color, y, out):
+    """Row y of :func:`to_unorm8`: out[H - 1 - y] = round(color[y] * 255)."""
+    src = color[y].reshape(-1)
+    dst = out[color.shape[0] - 1 - y].reshape(-1)
+    for i in range(src.shape[0]):
+        dst[i] = np.uint8(np.int64(np.floor(np.float64(src[i]) * 255.0 + 0.5)))
 
 
 @njit(cache=True, nogil=True)

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import claim, njit
 from .lighting import gooch_batch, light_batch, normalize_in_place, toon_batch
-from .ops import _clamp01, fill_row
+from .ops import _clamp01, fill_row, unorm8_row
 from .raster import TILE, block_ids, quad_mask
 from .sampling import filters_in_lanes, sample_quads_packed, sample_quads_packed_in_lanes
 from .simd import (pack_pixels, pixel_weights, quad_smooth, quad_smooth_packed,
@@ -70,7 +70,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
                   tcodes, tparams, tborder, base_color, specular, emission, ambient, kind,
                   position, to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent,
                   shininess, phong_model, local_viewer, two_sided, bands, threshold, gooch,
-                  color, cmask, clear, counts, claims):
+                  color, cmask, clear, counts, claims, out8):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
     ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
@@ -86,7 +86,10 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
     ``specular``, ``emission`` (3,) constants; ``shininess`` (1,). ``clear`` (4,) float32,
     unless empty, is written to every pixel of a row just before its fragments are (a clear
     not yet written; every channel of ``cmask`` must be on). ``counts`` (LANES, 2) gets the
-    quads and fragments shaded.
+    quads and fragments shaded. ``out8`` (H, W, 4) uint8, unless it has no rows, gets the
+    8-bit image of the whole colour buffer (:func:`ops.to_unorm8`), each row of pixels right
+    after the draw's fragments in it are written, while it is in the cache: for the last
+    draw before the colours are read.
 
     Its threads share the LANES lanes, each taking the next lane (:func:`claim` on
     ``claims``, (1,) int64 zero) until none is left: call it from ``step`` threads with
@@ -127,7 +130,7 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
                  spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
                  phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
                  clear, counts, claims, cool, warm, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY,
-                 D, S, T, W2, UV, QB, QA, LOD, RW)
+                 D, S, T, W2, UV, QB, QA, LOD, RW, out8)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", _nrt=False)
@@ -137,7 +140,7 @@ def _shade_lanes(program, kernel, sampler, vis, first, start, ntx, IW, vid, prov
                  spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
                  phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
                  clear, counts, claims, cool, warm, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY,
-                 D, S, T, W, UV, QB, QA, LOD, RW):
+                 D, S, T, W, UV, QB, QA, LOD, RW, out8):
     """shade_visible's lanes, with the scratch it allocated: compiled without reference
     counting, so that the calls for each row, with their many arrays, do not count
     references to each (atomic operations on counts the threads share)."""
@@ -164,6 +167,9 @@ def _shade_lanes(program, kernel, sampler, vis, first, start, ntx, IW, vid, prov
                             position, to_light, spot_direction, lcolor, attenuation, cos_cutoff,
                             exponent, shininess, phong_model, local_viewer, bands, threshold,
                             cool, warm, gooch, specular, emission, color, cmask)
+                if out8.shape[0]:
+                    for y in range(2 * by, min(2 * by + 2, color.shape[0])):
+                        unorm8_row(color, y, out8)
         counts[lane, 0] = nq
         counts[lane, 1] = nf
 

@@ -117,20 +117,23 @@ def _untextured_tag():
 # The types of what a draw gives the stage besides the uniforms' arrays, for compiling it
 # before they exist: the visibility buffer and the draw's first id in it; TriangleSetup's
 # start, ntx, IW, vid, prov, bary and front; the clipped varyings; then the colour buffer, the
-# colour mask, the clear colour, the counts and the lanes' claim counter (a test checks them
-# against a draw's).
+# colour mask, the clear colour, the counts, the lanes' claim counter and the 8-bit image (a
+# test checks them against a draw's).
 _DRAW_TYPES = (types.Array(types.int32, 2, "C"), types.int64, types.Array(types.int64, 1, "C"),
                types.int64, types.Array(types.float64, 2, "C"), types.Array(types.int64, 2, "C"),
                types.Array(types.int64, 1, "C"), types.Array(types.float64, 2, "C"),
                types.Array(types.bool_, 1, "C"), types.Array(types.float32, 2, "C"))
 _OUT_TYPES = (types.Array(types.float32, 3, "C"), types.Array(types.bool_, 1, "C"),
               types.Array(types.float32, 1, "C"), types.Array(types.int64, 2, "C"),
-              types.Array(types.int64, 1, "C"))
+              types.Array(types.int64, 1, "C"), types.Array(types.uint8, 3, "C"))
+_NO_IMAGE = np.zeros((0, 0, 4), np.uint8)  # shade_visible's 8-bit image when there is none
 
 
 class _Stage:
     """The compiled stage of one draw: call it with (framebuffer, vis, setup, clipped,
-    state[, base]): ``base`` + t is the draw's triangle t in ``vis``."""
+    state[, base[, image]]): ``base`` + t is the draw's triangle t in ``vis``; ``image``, (H,
+    W, 4) uint8, gets the colour buffer's 8-bit image (``Framebuffer.to_array``) as the
+    stage shades it, when no draw writes the colours after this one."""
 
     def __init__(self, program, args, sampler):
         self.program, self.args = program, args
@@ -156,7 +159,7 @@ class _Stage:
         (:mod:`parvo._kernels.ahead`) before the draw's arrays exist."""
         return [(shade_visible, self.signature())]
 
-    def __call__(self, framebuffer, vis, setup, clipped, state, base=0):
+    def __call__(self, framebuffer, vis, setup, clipped, state, base=0, image=None):
         counts = np.zeros((LANES, 2), np.int64)
         # A clear not yet written is written by the stage, over each row just before the
         # row's fragments, when every channel is written (else before the draw).
@@ -172,7 +175,7 @@ class _Stage:
         in_lanes(shade_visible, self.program, self.kernel, self.sampler, vis, base,
                  setup.start, setup.ntx, setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
                  clipped.varyings, *self.args, color, state.color_mask, clear, counts,
-                 np.zeros(1, np.int64))
+                 np.zeros(1, np.int64), _NO_IMAGE if image is None else image)
         quads, fragments = counts.sum(axis=0)
         return int(quads), int(fragments)
 
