@@ -64,13 +64,13 @@ def sampler_tag(sampler):
     return (0,) if sampler is None or filters_in_lanes(sampler) else ()
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", _nrt=False)
 def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx, IW, vid, prov,
                   bary, front, var, cols, flat, textured, tdata, toffs, tws, ths, tlevels,
                   tcodes, tparams, tborder, base_color, specular, emission, ambient, kind,
                   position, to_light, spot_direction, lcolor, attenuation, cos_cutoff, exponent,
                   shininess, phong_model, local_viewer, two_sided, bands, threshold, gooch,
-                  color, cmask, clear, counts, claims, out8):
+                  color, cmask, clear, counts, claims, out8, scratch):
     """Shade every visible pixel of ``vis`` (H, W) into ``color`` as the built-in fragment
     shader ``program`` (PHONG, GOURAUD, UNLIT, TOON with its ``bands`` and float32 specular
     ``threshold``, GOOCH with ``gooch`` (4,) float32 = blue, yellow, alpha, beta, or FACETED)
@@ -95,55 +95,22 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
     ``claims``, (1,) int64 zero) until none is left: call it from ``step`` threads with
     lane0 = 0 .. step - 1 (it releases the GIL) to use them all. A Python thread pool rather
     than a parallel loop, whose body Numba compiles very slowly.
+
+    ``scratch``: :func:`stage_scratch` (step, W), the threads' working arrays. The
+    stage allocates nothing, so it is compiled without reference counting: its calls for
+    each row, with their many arrays, then count no references to each (atomic operations
+    on counts the threads share).
     """
-    W = vis.shape[1]
-    # A row of blocks holds at most 2 W covered fragments; a quad's stores of one value to
-    # all four lanes may reach 3 past them.
-    cap = 2 * W + 8
-    cool = np.array([0.0, 0.0, gooch[0]], np.float32)
-    warm = np.array([gooch[1], gooch[1], 0.0], np.float32)
-    ids = np.empty(4, np.int64)
-    st = np.empty((4, 2))
-    pw = np.empty((3, 4))
-    Q = np.empty((3, 4), np.float32)  # a faceted quad's positions
-    use = np.empty(4, np.bool_)
-    acc = np.empty((4, 4))
-    P = np.empty((3, cap), np.float32)
-    Nn = np.empty((3, cap), np.float32)
-    B = np.empty((4, cap), np.float32)
-    SG = np.empty(cap, np.float32)
-    XY = np.empty((2, cap), np.int64)
-    D = np.empty((3, cap), np.float32)
-    S = np.empty((3, cap), np.float32)
-    T = np.empty((10, cap), np.float32)
-    W2 = np.empty((2, cap))
-    # The textured quads of a row, sampled together once it is gathered: their coordinates,
-    # coverage and first column in B; LOD: their footprints.
-    UV = np.empty((cap, 4, 2), np.float32)
-    QB = np.empty(cap, np.int64)
-    QA = np.empty(cap, np.int64)
-    LOD = np.empty((4, cap))
-    RW = np.empty((3, cap))  # the weights of a run of whole blocks (_gather_run)
-    _shade_lanes(program, kernel, sampler, vis, first, start, ntx, IW, vid, prov, bary, front,
-                 var, cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
-                 tborder, base_color, specular, emission, ambient, kind, position, to_light,
-                 spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
-                 phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
-                 clear, counts, claims, cool, warm, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY,
-                 D, S, T, W2, UV, QB, QA, LOD, RW, out8)
-
-
-@njit(cache=True, nogil=True, error_model="numpy", _nrt=False)
-def _shade_lanes(program, kernel, sampler, vis, first, start, ntx, IW, vid, prov, bary, front,
-                 var, cols, flat, textured, tdata, toffs, tws, ths, tlevels, tcodes, tparams,
-                 tborder, base_color, specular, emission, ambient, kind, position, to_light,
-                 spot_direction, lcolor, attenuation, cos_cutoff, exponent, shininess,
-                 phong_model, local_viewer, two_sided, bands, threshold, gooch, color, cmask,
-                 clear, counts, claims, cool, warm, ids, st, pw, Q, use, acc, P, Nn, B, SG, XY,
-                 D, S, T, W, UV, QB, QA, LOD, RW, out8):
-    """shade_visible's lanes, with the scratch it allocated: compiled without reference
-    counting, so that the calls for each row, with their many arrays, do not count
-    references to each (atomic operations on counts the threads share)."""
+    # This thread's arrays (a quad's small ones SMALL_APART apart, a row's ROW_APART).
+    s, r = lane0 * SMALL_APART, lane0 * ROW_APART
+    cool, warm, ids, st = scratch[0][s], scratch[1][s], scratch[2][s], scratch[3][s]
+    pw, Q, use, acc = scratch[4][s], scratch[5][s], scratch[6][s], scratch[7][s]
+    P, Nn, B, SG = scratch[8][r], scratch[9][r], scratch[10][r], scratch[11][r]
+    XY, D, S, T = scratch[12][r], scratch[13][r], scratch[14][r], scratch[15][r]
+    W, UV, QB, QA = scratch[16][r], scratch[17][r], scratch[18][r], scratch[19][r]
+    LOD, RW = scratch[20][r], scratch[21][r]
+    cool[0], cool[1], cool[2] = 0.0, 0.0, gooch[0]
+    warm[0], warm[1], warm[2] = gooch[1], gooch[1], 0.0
     nby = (vis.shape[0] + 1) // 2
     while True:
         lane = claim(claims)
@@ -172,6 +139,35 @@ def _shade_lanes(program, kernel, sampler, vis, first, start, ntx, IW, vid, prov
                         unorm8_row(color, y, out8)
         counts[lane, 0] = nq
         counts[lane, 1] = nf
+
+
+# In stage_scratch's arrays, thread lane0's part is at lane0 x SMALL_APART (a quad's, each
+# under a cache line) or lane0 x ROW_APART (a row's): no two threads write one cache line.
+SMALL_APART = 64
+ROW_APART = 2
+
+
+def stage_scratch(step, width):
+    """The working arrays of :func:`shade_visible`'s ``step`` threads for an image ``width``
+    pixels wide: a tuple, each with a leading axis of the threads' parts (thread lane0's at
+    lane0 SMALL_APART in the first eight, lane0 ROW_APART in the others).
+
+    cool, warm (3,) float32: gooch_fragment's tones; ids, st, pw, Q, use, acc: a quad's; P,
+    Nn, B, SG, XY, D, S, T, W: a row's fragments and their lighting's scratch (a row of
+    blocks holds at most 2 width covered fragments, and a quad's stores of one value to all
+    four lanes may reach 3 past them); UV, QB, QA, LOD: the row's textured quads, sampled
+    together once it is gathered (coordinates, coverage, first column in B, footprints); RW:
+    the weights of a run of whole blocks (:func:`_gather_run`)."""
+    cap = 2 * width + 8
+    f32, i64 = np.float32, np.int64
+    shapes = (((3,), f32), ((3,), f32), ((4,), i64), ((4, 2), float), ((3, 4), float),
+              ((3, 4), f32), ((4,), np.bool_), ((4, 4), float), ((3, cap), f32),
+              ((3, cap), f32), ((4, cap), f32), ((cap,), f32), ((2, cap), i64),
+              ((3, cap), f32), ((3, cap), f32), ((10, cap), f32), ((2, cap), float),
+              ((cap, 4, 2), f32), ((cap,), i64), ((cap,), i64), ((4, cap), float),
+              ((3, cap), float))
+    return tuple(np.empty(((SMALL_APART if k < 8 else ROW_APART) * step,) + shape, dtype)
+                 for k, (shape, dtype) in enumerate(shapes))
 
 
 @njit(cache=True, _nrt=False)

@@ -21,9 +21,9 @@ import numba
 import numpy as np
 from numba import types
 
-from ..pipeline import in_lanes
+from ..pipeline import in_lanes, pool_threads
 from .._kernels.shade import (FACETED, GOOCH, GOURAUD, LANES, PHONG, TOON, UNLIT, kernel_tag,
-                              sampler_tag, shade_visible)
+                              sampler_tag, shade_visible, stage_scratch)
 from ..textures import Texture
 from .materials import as_material
 from .models import light_arrays
@@ -117,8 +117,8 @@ def _untextured_tag():
 # The types of what a draw gives the stage besides the uniforms' arrays, for compiling it
 # before they exist: the visibility buffer and the draw's first id in it; TriangleSetup's
 # start, ntx, IW, vid, prov, bary and front; the clipped varyings; then the colour buffer, the
-# colour mask, the clear colour, the counts, the lanes' claim counter and the 8-bit image (a
-# test checks them against a draw's).
+# colour mask, the clear colour, the counts, the lanes' claim counter, the 8-bit image and the
+# threads' scratch (a test checks them against a draw's).
 _DRAW_TYPES = (types.Array(types.int32, 2, "C"), types.int64, types.Array(types.int64, 1, "C"),
                types.int64, types.Array(types.float64, 2, "C"), types.Array(types.int64, 2, "C"),
                types.Array(types.int64, 1, "C"), types.Array(types.float64, 2, "C"),
@@ -127,6 +127,7 @@ _OUT_TYPES = (types.Array(types.float32, 3, "C"), types.Array(types.bool_, 1, "C
               types.Array(types.float32, 1, "C"), types.Array(types.int64, 2, "C"),
               types.Array(types.int64, 1, "C"), types.Array(types.uint8, 3, "C"))
 _NO_IMAGE = np.zeros((0, 0, 4), np.uint8)  # shade_visible's 8-bit image when there is none
+_SCRATCH_TYPE = numba.typeof(stage_scratch(1, 1))  # and the type of its scratch
 
 
 class _Stage:
@@ -143,7 +144,7 @@ class _Stage:
         """The Numba signature of the stage's :func:`shade_visible` call."""
         head = (self.program, self.kernel, self.sampler)
         return ((types.int64, types.int64) + tuple(numba.typeof(a) for a in head) + _DRAW_TYPES
-                + tuple(numba.typeof(a) for a in self.args) + _OUT_TYPES)
+                + tuple(numba.typeof(a) for a in self.args) + _OUT_TYPES + (_SCRATCH_TYPE,))
 
     def frozen(self):
         """This stage with copies of the arrays it got from the uniforms (a texture's texels
@@ -172,10 +173,12 @@ class _Stage:
 
         _SHADED_TAGS.add(self.sampler)
         # Each lane writes only its own rows of pixels: the same image on any thread count.
+        step = pool_threads()
         in_lanes(shade_visible, self.program, self.kernel, self.sampler, vis, base,
                  setup.start, setup.ntx, setup.IW, setup.vid, setup.prov, setup.bary, setup.front,
                  clipped.varyings, *self.args, color, state.color_mask, clear, counts,
-                 np.zeros(1, np.int64), _NO_IMAGE if image is None else image)
+                 np.zeros(1, np.int64), _NO_IMAGE if image is None else image,
+                 stage_scratch(step, vis.shape[1]), threads=step)
         quads, fragments = counts.sum(axis=0)
         return int(quads), int(fragments)
 
