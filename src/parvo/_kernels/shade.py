@@ -101,14 +101,14 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
     each row, with their many arrays, then count no references to each (atomic operations
     on counts the threads share).
     """
-    # This thread's arrays (a quad's small ones SMALL_APART apart, a row's ROW_APART).
-    s, r = lane0 * SMALL_APART, lane0 * ROW_APART
-    cool, warm, ids, st = scratch[0][s], scratch[1][s], scratch[2][s], scratch[3][s]
-    pw, Q, use, acc = scratch[4][s], scratch[5][s], scratch[6][s], scratch[7][s]
-    P, Nn, B, SG = scratch[8][r], scratch[9][r], scratch[10][r], scratch[11][r]
-    XY, D, S, T = scratch[12][r], scratch[13][r], scratch[14][r], scratch[15][r]
-    W, UV, QB, QA = scratch[16][r], scratch[17][r], scratch[18][r], scratch[19][r]
-    LOD, RW = scratch[20][r], scratch[21][r]
+    # This thread's part of each array (see stage_scratch).
+    one, row = lane0 * SMALL_APART, lane0 * ROW_APART
+    cool, warm, ids, st = scratch[0][one], scratch[1][one], scratch[2][one], scratch[3][one]
+    pw, Q, use, acc = scratch[4][one], scratch[5][one], scratch[6][one], scratch[7][one]
+    P, Nn, B, SG = scratch[8][row], scratch[9][row], scratch[10][row], scratch[11][row]
+    XY, D, S, T = scratch[12][row], scratch[13][row], scratch[14][row], scratch[15][row]
+    W, UV, QB, QA = scratch[16][row], scratch[17][row], scratch[18][row], scratch[19][row]
+    LOD, RW = scratch[20][row], scratch[21][row]
     cool[0], cool[1], cool[2] = 0.0, 0.0, gooch[0]
     warm[0], warm[1], warm[2] = gooch[1], gooch[1], 0.0
     nby = (vis.shape[0] + 1) // 2
@@ -141,8 +141,9 @@ def shade_visible(lane0, step, program, kernel, sampler, vis, first, start, ntx,
         counts[lane, 1] = nf
 
 
-# In stage_scratch's arrays, thread lane0's part is at lane0 x SMALL_APART (a quad's, each
-# under a cache line) or lane0 x ROW_APART (a row's): no two threads write one cache line.
+# In stage_scratch's arrays, thread lane0's part is at lane0 x SMALL_APART (the small
+# ones: at least 256 bytes apart) or lane0 x ROW_APART (a row's, one part between two
+# threads'): no two threads write one cache line.
 SMALL_APART = 64
 ROW_APART = 2
 
@@ -150,7 +151,7 @@ ROW_APART = 2
 def stage_scratch(step, width):
     """The working arrays of :func:`shade_visible`'s ``step`` threads for an image ``width``
     pixels wide: a tuple, each with a leading axis of the threads' parts (thread lane0's at
-    lane0 SMALL_APART in the first eight, lane0 ROW_APART in the others).
+    lane0 SMALL_APART in the eight small ones, lane0 ROW_APART in the others).
 
     cool, warm (3,) float32: gooch_fragment's tones; ids, st, pw, Q, use, acc: a quad's; P,
     Nn, B, SG, XY, D, S, T, W: a row's fragments and their lighting's scratch (a row of
@@ -160,14 +161,14 @@ def stage_scratch(step, width):
     the weights of a run of whole blocks (:func:`_gather_run`)."""
     cap = 2 * width + 8
     f32, i64 = np.float32, np.int64
-    shapes = (((3,), f32), ((3,), f32), ((4,), i64), ((4, 2), float), ((3, 4), float),
-              ((3, 4), f32), ((4,), np.bool_), ((4, 4), float), ((3, cap), f32),
-              ((3, cap), f32), ((4, cap), f32), ((cap,), f32), ((2, cap), i64),
-              ((3, cap), f32), ((3, cap), f32), ((10, cap), f32), ((2, cap), float),
-              ((cap, 4, 2), f32), ((cap,), i64), ((cap,), i64), ((4, cap), float),
-              ((3, cap), float))
-    return tuple(np.empty(((SMALL_APART if k < 8 else ROW_APART) * step,) + shape, dtype)
-                 for k, (shape, dtype) in enumerate(shapes))
+    small = (((3,), f32), ((3,), f32), ((4,), i64), ((4, 2), float), ((3, 4), float),
+             ((3, 4), f32), ((4,), np.bool_), ((4, 4), float))
+    rows = (((3, cap), f32), ((3, cap), f32), ((4, cap), f32), ((cap,), f32), ((2, cap), i64),
+            ((3, cap), f32), ((3, cap), f32), ((10, cap), f32), ((2, cap), float),
+            ((cap, 4, 2), f32), ((cap,), i64), ((cap,), i64), ((4, cap), float),
+            ((3, cap), float))
+    return (tuple(np.empty((SMALL_APART * step,) + shape, dtype) for shape, dtype in small)
+            + tuple(np.empty((ROW_APART * step,) + shape, dtype) for shape, dtype in rows))
 
 
 @njit(cache=True, _nrt=False)
