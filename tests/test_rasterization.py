@@ -509,6 +509,40 @@ def test_quad_primitives_is_the_repeat_of_each_quads_triangle():
         assert ids.dtype == source.dtype and front.dtype == np.bool_
 
 
+@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("size", [(64, 64), (150, 97)])
+def test_visibility_counts_each_tiles_visible_quads(size, threads):
+    from parvo.rasterization import (_k, resolve_visibility, setup_triangles,
+                                     visible_quads)
+    from parvo.state import make_state
+
+    rng = np.random.default_rng(size[0])
+    n = 60
+    position = np.c_[rng.uniform(-1.2, 1.2, (3 * n, 2)), rng.uniform(0, 1, 3 * n),
+                     np.ones(3 * n)].astype(np.float32)
+    tris = np.arange(3 * n).reshape(n, 3)
+    state = make_state(size, "less", True, None, "ccw", None, (True,) * 4, None, (0.0, 1.0))
+    before = parvo.get_num_threads()
+    parvo.set_num_threads(threads)
+    try:
+        fb = parvo.Framebuffer(*size).clear()
+        setup = setup_triangles(position, tris, state, size)
+        vis, counts = resolve_visibility(setup, fb, state, quads=True)
+        alone = resolve_visibility(setup, parvo.Framebuffer(*size).clear(), state)
+        assert np.array_equal(vis, alone)
+        # The counts visible_quads makes itself from vis.
+        offs = np.zeros(len(setup.start), np.int64)
+        empty = (np.empty(0, np.int64), np.empty(0, np.int32), np.empty(0, np.int32),
+                 np.empty(0, np.uint8))
+        _k.visible_quads(0, 1, vis, setup.ntx, setup.start, offs, *empty)
+        assert counts.sum() > 0 and np.array_equal(counts, offs)
+        given, found = visible_quads(vis, setup, counts.copy()), visible_quads(vis, setup)
+        for name in ("tri", "qx", "qy", "mask"):
+            assert np.array_equal(getattr(given, name), getattr(found, name))
+    finally:
+        parvo.set_num_threads(before)
+
+
 def _visible_quads_by_definition(vis, tile):
     """The quads of a visibility buffer, tile by tile, each tile's 2x2 blocks row by row,
     one quad per triangle in a block in the order of its first pixel."""
@@ -538,7 +572,13 @@ def test_visible_quads_are_those_of_the_definition(shape):
     # Regions of a few triangles, with blocks that mix them and empty pixels.
     vis = rng.integers(-1, 4, shape).astype(np.int32)
     vis[: shape[0] // 2] = np.repeat(rng.integers(-1, 3, (shape[0] // 2, 1)), shape[1], axis=1)
+    # Rows of whole blocks (one triangle or none at all four pixels), as inside surfaces,
+    # one of them with a single mixed block.
     H, W = shape
+    blocks = rng.integers(-1, 3, (-(-H // 4), -(-W // 2)))
+    vis[H // 2 :] = np.kron(blocks, np.ones((2, 2), np.int64))[: H - H // 2, :W]
+    if H - H // 2 > 3 and W > 3:
+        vis[H // 2 + 2, 2] = 7
     ntx, nty = -(-W // TILE), -(-H // TILE)
     tiles = np.arange(ntx * nty)
     # Bins with a triangle in every tile: every tile is read.

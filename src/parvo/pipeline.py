@@ -186,13 +186,15 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
             framebuffer.defer(partial(_shade_later, stats, stage.frozen(), framebuffer, vis,
                                       setup, clipped, state, batch[1]))
             return stats
-        vis = resolve_visibility(setup, framebuffer, state)
-        _settle()
         if stage is not None:
+            vis = resolve_visibility(setup, framebuffer, state)
+            _settle()
             stats.quads, stats.fragments = stage(framebuffer, vis, setup, clipped, state)
             stats.path = "visibility"
             return stats
-        quads = visible_quads(vis, setup)
+        vis, counts = resolve_visibility(setup, framebuffer, state, quads=True)
+        _settle()
+        quads = visible_quads(vis, setup, counts)
         # A clear not yet written, when the draw writes every channel, is written after it,
         # where it covers nothing (and kept unwritten again if it fails): no colours to save.
         clear = None
@@ -360,7 +362,7 @@ def _kernels_before_visibility():
         (raster.resolve_visibility, lanes + (a(i64, 2), a(i64, 2), a(f64, 2), a(i64, 1),
                                              a(i64, 2), a(f64, 2), a(i32, 2), a(i64, 1),
                                              a(i64, 1), i64, a(f32, 2), a(i32, 2), i64, b,
-                                             f64, i64, a(u8, 1), a(i64, 1))),
+                                             f64, i64, a(u8, 1), a(i64, 1), a(i64, 1))),
     ]
 
 

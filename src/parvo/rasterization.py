@@ -197,7 +197,7 @@ class _Spare:
         self.busy = False
 
 
-def resolve_visibility(setup, framebuffer, state, batch=None):
+def resolve_visibility(setup, framebuffer, state, batch=None, quads=False):
     """The winning triangle of each pixel for an opaque draw.
 
     Updates the framebuffer's depth (H, W) float32 in place (when the depth test is on and
@@ -207,6 +207,10 @@ def resolve_visibility(setup, framebuffer, state, batch=None):
     With ``batch`` (vis, base, fresh) from :meth:`Framebuffer.defer_batch`, the draw shares
     that ``vis`` with the draws before it in the batch: triangle t is written as base + t,
     over theirs where it wins.
+
+    With ``quads`` (a draw without ``batch``), returns (vis, counts): counts[tile + 1] is
+    the number of quads :func:`visible_quads` finds in each tile, for it to take, counted
+    as each tile is resolved.
     """
     from .pipeline import in_lanes  # (pipeline imports this module)
 
@@ -216,11 +220,12 @@ def resolve_visibility(setup, framebuffer, state, batch=None):
         base, fresh = 0, np.zeros(len(setup.start) - 1, np.uint8)
     else:
         vis, base, fresh = batch
+    counts = np.zeros(len(setup.start) if quads else 0, np.int64)
     s = setup
     in_lanes(_k.resolve_visibility, s.X, s.Y, s.Z, s.area, s.bias, s.bary, s.bbox, s.start,
              s.tris, s.ntx, depth, vis, state.depth_func, state.depth_mask, clear, base, fresh,
-             np.zeros(1, np.int64))
-    return vis
+             np.zeros(1, np.int64), counts)
+    return (vis, counts) if quads else vis
 
 
 def covered_fragments(quads):
@@ -239,10 +244,11 @@ def quad_primitives(setup, quads, q0, q1, source):
     return front, ids
 
 
-def visible_quads(vis, setup):
+def visible_quads(vis, setup, counts=None):
     """Quads of a draw's own visibility buffer: one per (2x2 block, triangle seen in it).
-    Tiles where setup binned no triangle (``setup.start``) show none and are not read."""
-    return _quads_of_tiles(_k.visible_quads, setup, vis, setup.ntx, setup.start)
+    Tiles where setup binned no triangle (``setup.start``) show none and are not read.
+    ``counts``: each tile's, from :func:`resolve_visibility` (else they are counted first)."""
+    return _quads_of_tiles(_k.visible_quads, setup, vis, setup.ntx, setup.start, counts=counts)
 
 
 def rasterize(setup):
@@ -251,13 +257,17 @@ def rasterize(setup):
     return _quads_of_tiles(_k.raster_quads, s, s.X, s.Y, s.bias, s.bbox, s.start, s.tris, s.ntx)
 
 
-def _quads_of_tiles(kernel, setup, *args):
+def _quads_of_tiles(kernel, setup, *args, counts=None):
     """The quads that ``kernel`` (raster.visible_quads, raster.raster_quads) finds, tile by
-    tile: it counts each tile's quads, then writes them where the counts' sums say."""
+    tile: it counts each tile's quads (unless given their ``counts``), then writes them
+    where the counts' sums say."""
     from .pipeline import in_lanes  # (pipeline imports this module)
 
-    offs = np.zeros(setup.ntx * setup.nty + 1, np.int64)
-    in_lanes(kernel, *args, offs, *_quad_arrays(0))
+    if counts is None:
+        offs = np.zeros(setup.ntx * setup.nty + 1, np.int64)
+        in_lanes(kernel, *args, offs, *_quad_arrays(0))
+    else:
+        offs = counts
     np.cumsum(offs, out=offs)
     quads = _quad_arrays(int(offs[-1]))
     in_lanes(kernel, *args, offs, *quads)

@@ -315,7 +315,7 @@ def depth_passes(func, z, stored):
 
 @njit(cache=True, nogil=True, _nrt=False)
 def resolve_visibility(lane0, step, X, Y, Z, area, bias, bary, bbox, start, tris, ntx, depth,
-                       vis, depth_func, depth_mask, clear_depth, base, fresh, claims):
+                       vis, depth_func, depth_mask, clear_depth, base, fresh, claims, counts):
     """Opaque draws: the winning triangle of every pixel, in primitive order; tiles lane,
     lane + LANES, ... of lane 0 .. LANES - 1, each lane taken by the next thread free
     (:func:`claim` on ``claims``, (1,) int64 zero; call it from ``step`` threads, lane0 =
@@ -329,8 +329,15 @@ def resolve_visibility(lane0, step, X, Y, Z, area, bias, bary, bbox, start, tris
     (:meth:`parvo.Framebuffer.defer`). This is exactly the outcome of GL's
     per-fragment operations when nothing blends or discards. Unless ``clear_depth`` is NaN,
     each tile first sets its pixels' depth to it: a clear not yet written (glClear).
+
+    With ``counts`` (tiles + 1,) int64 rather than empty, counts[tile + 1] is set to the
+    number of quads that :func:`visible_quads` finds in the tile, counted while its pixels
+    are still in the cache (a draw whose ``vis`` is its own).
     """
     ntiles = start.shape[0] - 1
+    count = counts.shape[0] > 0
+    # (_tile_quads only counts with empty arrays for the quads: empty views of these.)
+    none64, none32, none8 = counts[:0], vis[0, :0], fresh[:0]
     # Tiles dealt to LANES lanes in turn: each lane has tiles from the whole image.
     while True:
         lane = claim(claims)
@@ -339,6 +346,9 @@ def resolve_visibility(lane0, step, X, Y, Z, area, bias, bary, bbox, start, tris
         for tile in range(lane, ntiles, LANES):
             _resolve_tile(tile, X, Y, Z, bias, bary, bbox, start, tris, ntx, depth, vis,
                           depth_func, depth_mask, clear_depth, base, fresh)
+            if count:
+                counts[tile + 1] = 0 if start[tile + 1] == start[tile] else _tile_quads(
+                    vis, tile, ntx, np.int64(0), none64, none32, none32, none8)
 
 
 @njit(cache=True, _nrt=False)
@@ -520,30 +530,75 @@ def _tile_quads(vis, tile, ntx, n, tri, qxs, qys, mask):
     write = tri.shape[0] > 0
     tx0 = (tile % ntx) * TILE
     ty0 = (tile // ntx) * TILE
-    for qy in range(ty0, min(ty0 + TILE, H), 2):
-        r0 = vis[qy]
-        r1 = vis[qy + 1] if qy + 1 < H else r0
-        for qx in range(tx0, min(tx0 + TILE, W), 2):
-            # block_ids, from the two rows.
-            right = qx + 1 < W
-            ids = (np.int64(r0[qx]), np.int64(r0[qx + 1]) if right else -1,
-                   np.int64(r1[qx]) if qy + 1 < H else -1,
-                   np.int64(r1[qx + 1]) if right and qy + 1 < H else -1)
-            if ids[0] == ids[1] and ids[0] == ids[2] and ids[0] == ids[3]:
+    tx1, ty1 = min(tx0 + TILE, W), min(ty0 + TILE, H)
+    for qy in range(ty0, ty1, 2):
+        if qy + 1 >= H or (tx1 - tx0) & 1:
+            n = _edge_quads(vis, qy, tx0, tx1, n, write, tri, qxs, qys, mask)
+            continue
+        r0, r1 = vis[qy], vis[qy + 1]
+        if not write:
+            # Counting: the usual blocks (one triangle over all four pixels, or none) in a
+            # loop the compiler vectorizes; a row with any other block is counted block by
+            # block below.
+            whole, mixed = _count_whole(r0, r1, tx0 >> 1, tx1 >> 1)
+            if mixed == 0:
+                n += whole
+                continue
+        for qx in range(tx0, tx1, 2):
+            a, b, c, d = r0[qx], r0[qx + 1], r1[qx], r1[qx + 1]
+            if a == b and a == c and a == d:
                 # The usual block: one triangle at all four pixels, or none.
-                if ids[0] >= 0:
+                if a >= 0:
                     if write:
-                        tri[n], qxs[n], qys[n], mask[n] = ids[0], qx, qy, 15
+                        tri[n], qxs[n], qys[n], mask[n] = a, qx, qy, 15
                     n += 1
                 continue
-            for k in range(4):
-                bits = quad_mask(ids, k)
-                if bits == 0:
-                    continue
-                if write:
-                    tri[n], qxs[n], qys[n], mask[n] = ids[k], qx, qy, bits
-                n += 1
+            n = _block_quads((np.int64(a), np.int64(b), np.int64(c), np.int64(d)), qx, qy, n,
+                             write, tri, qxs, qys, mask)
     return n
+
+
+@njit(cache=True, inline="always")
+def _count_whole(r0, r1, b0, b1):
+    """Over blocks b0 .. b1 - 1 of rows r0, r1: how many show one triangle at all four
+    pixels, and how many show more than one, or a triangle and none."""
+    whole, mixed = 0, 0
+    for b in range(b0, b1):
+        a = r0[2 * b]
+        same = (a == r0[2 * b + 1]) & (a == r1[2 * b]) & (a == r1[2 * b + 1])
+        whole += same & (a >= 0)
+        mixed += not same
+    return whole, mixed
+
+
+@njit(cache=True, inline="always")
+def _block_quads(ids, qx, qy, n, write, tri, qxs, qys, mask):
+    # The quads of a block that shows the triangles ``ids`` (-1: none), written from n on.
+    for k in range(4):
+        bits = quad_mask(ids, k)
+        if bits == 0:
+            continue
+        if write:
+            tri[n], qxs[n], qys[n], mask[n] = ids[k], qx, qy, bits
+        n += 1
+    return n
+
+
+@njit(cache=True, inline="always")
+def _edge_quads(vis, qy, tx0, tx1, n, write, tri, qxs, qys, mask):
+    # _tile_quads' blocks of row qy at the buffer's top or right edge (past it: none).
+    H, W = vis.shape
+    for qx in range(tx0, tx1, 2):
+        ids = (_shown(vis, qx, qy), _shown(vis, qx + 1, qy), _shown(vis, qx, qy + 1),
+               _shown(vis, qx + 1, qy + 1))
+        n = _block_quads(ids, qx, qy, n, write, tri, qxs, qys, mask)
+    return n
+
+
+@njit(cache=True, inline="always")
+def _shown(vis, x, y):
+    # The triangle vis shows at pixel (x, y); -1 outside the buffer.
+    return np.int64(vis[y, x]) if x < vis.shape[1] and y < vis.shape[0] else np.int64(-1)
 
 
 @njit(cache=True, nogil=True)
