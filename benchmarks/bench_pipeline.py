@@ -40,6 +40,7 @@ from scenes import (Llvmpipe, builtin_uniforms, jit_program, library_jit_program
                     library_program, render_parvo, standard_scene, user_program)
 
 import parvo
+import parvo.lanes
 
 HERE = Path(__file__).resolve().parent
 
@@ -64,6 +65,11 @@ USER_PATHS = (("user NumPy shader", user_program),
               ("user Numba shader, parvo.shading functions", library_jit_program))
 
 
+# Before each frame of either renderer: long enough for parvo's threads to stop waiting
+# for work (parvo.lanes), so that they take no core from the frame after theirs.
+REST = parvo.lanes.SPIN_SECONDS + 0.003
+
+
 def timed_in_turn(a, b, frames):
     """Median frames of ``a`` and ``b``, their frames taken in turn (after one warm frame
     each), so that the machine's drift over the frames moves both medians alike."""
@@ -72,6 +78,7 @@ def timed_in_turn(a, b, frames):
     ta, tb = [], []
     for _ in range(frames):
         for fn, times in ((a, ta), (b, tb)):
+            time.sleep(REST)
             t0 = time.perf_counter()
             fn()
             times.append(time.perf_counter() - t0)

@@ -164,3 +164,82 @@ def test_threads_claim_each_lane_once():
     assert counter[0] == n + 2  # and one past the end for each thread
     plain = np.zeros(1, np.int64)
     assert [claim(plain) for _ in range(3)] == [0, 1, 2]  # the Python definition
+
+
+def _lanes_seen(lane0, step, seen, name):
+    import threading
+    import time
+
+    time.sleep(0.001)  # long enough for the other lanes to be taken by other threads
+    seen.append((lane0, step, threading.current_thread().name if name else None))
+
+
+def test_each_lane_runs_once_on_its_own_thread_of_the_pool(threads):
+    from parvo.pipeline import in_lanes
+
+    n = numba.config.NUMBA_NUM_THREADS
+    if n < 2:
+        pytest.skip("one core")
+    parvo.set_num_threads(n)
+    for _ in range(3):  # while the pool's threads wait for work, and after they sleep
+        seen = []
+        in_lanes(_lanes_seen, seen, True)
+        assert sorted(s[:2] for s in seen) == [(lane, n) for lane in range(n)]
+        assert len({s[2] for s in seen}) == n
+        assert [s[2] for s in seen if s[0] > 0] == \
+            [f"parvo-lane-{s[0]}" for s in seen if s[0] > 0]
+        import time
+
+        time.sleep(0.02)
+
+
+def _fails_in_lane(lane0, step, which, done):
+    done.append(lane0)
+    if lane0 == which:
+        raise ValueError(f"lane {lane0}")
+
+
+@pytest.mark.parametrize("which", [0, 1])
+def test_an_error_in_a_lane_is_raised_after_every_lane_ended(threads, which):
+    from parvo.pipeline import in_lanes
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one core")
+    parvo.set_num_threads(2)
+    done = []
+    with pytest.raises(ValueError, match=f"lane {which}"):
+        in_lanes(_fails_in_lane, which, done)
+    assert sorted(done) == [0, 1]
+    seen = []  # and the pool goes on serving
+    in_lanes(_lanes_seen, seen, False)
+    assert sorted(s[:2] for s in seen) == [(0, 2), (1, 2)]
+
+
+def _nested(lane0, step, out):
+    from parvo.pipeline import in_lanes
+
+    seen = []
+    in_lanes(_lanes_seen, seen, False, threads=2)  # the pool is busy: this thread, 1 lane
+    out.append((lane0, sorted(s[:2] for s in seen)))
+
+
+def test_lanes_that_start_lanes_run_them_on_their_own_thread(threads):
+    from parvo.pipeline import in_lanes
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one core")
+    parvo.set_num_threads(2)
+    out = []
+    in_lanes(_nested, out)
+    assert sorted(out) == [(0, [(0, 1)]), (1, [(0, 1)])]
+
+
+def test_draws_from_several_threads_at_once_give_the_one_thread_image(threads):
+    from concurrent.futures import ThreadPoolExecutor
+
+    parvo.set_num_threads(1)
+    one, _ = _scene(_textured)
+    parvo.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    with ThreadPoolExecutor(3) as pool:
+        images = list(pool.map(lambda _: _scene(_textured)[0].color, range(6)))
+    assert all(np.array_equal(one.color, im) for im in images)

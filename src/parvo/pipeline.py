@@ -10,7 +10,7 @@ program waits until the colours are needed (:meth:`Framebuffer.defer`), so that 
 draws cover it, it is not shaded at all.
 """
 
-from contextlib import contextmanager
+import contextlib
 from dataclasses import dataclass
 from functools import partial
 
@@ -22,6 +22,8 @@ from .errors import ParvoError, ShaderError, ShapeError
 from .fragment import BUILTINS, Fragments, colour_error, run_fragment_shader
 from .framebuffer import Framebuffer
 from .interpolation import frag_coords, interpolate
+from . import lanes
+from .lanes import lane_pool
 from .jit import compile_fragment_shader, fragment_inputs, uniform_inputs
 from .per_fragment import apply_fragment_ops, clear_uncovered, write_visible
 from .program import Inputs, Program
@@ -119,6 +121,7 @@ def draw(framebuffer, program, attributes, indices=None, uniforms=None, *, depth
     u = Inputs(uniforms or {})
     if program.jit:
         u = uniform_inputs(u)  # what a compiled fragment shader gets
+    lanes.wake(pool_threads())  # (while the vertex shader runs)
     with _blas_on_calling_thread():
         return _draw(framebuffer, program, attrs, n, triangles, u, state)
 
@@ -244,7 +247,7 @@ def _draw(framebuffer, program, attrs, n, triangles, u, state):
 _EXPECTED = []
 
 
-@contextmanager
+@contextlib.contextmanager
 def _expecting(tasks):
     """Within the block, this process expects to call ``tasks`` (declared as for
     ``_kernels.ahead``) in a later draw: :func:`_settle` compiles them while it waits."""
@@ -554,7 +557,6 @@ def get_num_threads():
     return numba.get_num_threads()
 
 
-_POOL = {}
 _BLAS = []
 
 
@@ -566,8 +568,6 @@ def _blas_on_calling_thread():
     the cores from parvo's kernels. A draw made from a pool thread changes nothing (the
     outermost draw has set it).
     """
-    import contextlib
-
     if _in_pool_thread():
         return contextlib.nullcontext()
     if not _BLAS:
@@ -585,41 +585,35 @@ def pool_threads():
 
 
 def _in_pool_thread():
-    """Whether this thread is one of parvo's pool threads (see :func:`thread_pool`)."""
+    """Whether this thread is one of parvo's pool threads (see :mod:`parvo.lanes`)."""
     import threading
 
     return threading.current_thread().name.startswith("parvo")
 
 
-def thread_pool(threads):
-    """A pool of ``threads`` Python threads, made once, for work that releases the GIL."""
-    if threads not in _POOL:
+def chunk_pool(threads):
+    """A pool of ``threads`` Python threads, made once, for the fragment shader's chunks
+    (:func:`_each`)."""
+    if threads not in _CHUNK_POOLS:
         from concurrent.futures import ThreadPoolExecutor
 
-        _POOL[threads] = ThreadPoolExecutor(threads, thread_name_prefix="parvo")
-    return _POOL[threads]
+        _CHUNK_POOLS[threads] = ThreadPoolExecutor(threads, thread_name_prefix="parvo-chunks")
+    return _CHUNK_POOLS[threads]
+
+
+_CHUNK_POOLS = {}
 
 
 def in_lanes(kernel, *args, threads=None):
     """kernel(lane0, step, *args) for lane0 = 0 .. step - 1 at once, lane 0 on this thread and
-    each other on a thread of the pool (or kernel(0, 1, *args) on this one): for a kernel
-    that releases the GIL and deals its work to lanes. ``step``: ``threads``, else
-    :func:`pool_threads`. A pool of Python threads rather than a parallel loop, whose body
-    Numba compiles far more slowly."""
+    each other on a thread of parvo's pool (:mod:`parvo.lanes`), or kernel(0, 1, *args) on
+    this one: for a kernel that releases the GIL and deals its work to lanes. ``step``:
+    ``threads``, else :func:`pool_threads`. A pool of Python threads rather than a parallel
+    loop, whose body Numba compiles far more slowly. While the pool runs another kernel (of
+    another thread, or of a lane's work), all the lanes run on this thread."""
     step = pool_threads() if threads is None else threads
-    if step == 1:
+    if step == 1 or not lane_pool(step).run(kernel, args):
         kernel(0, 1, *args)
-        return
-    # Lane 0 on this thread, the others on the pool's: one thread fewer to wake and wait for.
-    pool = thread_pool(step)  # (the pool the shader chunks run on)
-    others = [pool.submit(kernel, lane0, step, *args) for lane0 in range(1, step)]
-    try:
-        kernel(0, step, *args)
-    finally:
-        for f in others:  # (all of them, even if one raised: none writes after this returns)
-            f.exception()
-    for f in others:
-        f.result()
 
 
 def _shader_threads(chunks, program):
@@ -693,7 +687,9 @@ def _shade(ctx, quads, covered, emit, stop=None, coords=True):
 
     starts = range(0, len(quads), CHUNK_QUADS)
     threads = _shader_threads(len(starts), program)  # read by shade()
-    _each(chunk, starts, threads)
+    # (Between a NumPy shader's kernels Python runs: the pool's threads sleep meanwhile.)
+    with contextlib.nullcontext() if program.jit else lanes.resting():
+        _each(chunk, starts, threads)
 
 
 def _fortran_coords(setup, quads, q0, q1):
@@ -702,15 +698,18 @@ def _fortran_coords(setup, quads, q0, q1):
 
 
 def _each(work, items, threads):
-    """work(item) for every item, on ``threads`` of the pool (or this thread for 1). Every
-    call has ended before the first error is raised, so that nothing writes after it."""
+    """work(item) for every item, on ``threads`` of the chunk pool (or this thread for 1).
+    Every call has ended before the first error is raised, so that nothing writes after it.
+    Meanwhile the kernels' pool rests (:func:`parvo.lanes.resting`): its threads would take
+    the cores from the chunks' while they wait for a kernel."""
     if threads == 1:
         for item in items:
             work(item)
         return
     from concurrent.futures import wait
 
-    futures = [thread_pool(threads).submit(work, item) for item in items]
-    wait(futures)
+    with lanes.resting():
+        futures = [chunk_pool(threads).submit(work, item) for item in items]
+        wait(futures)
     for f in futures:
         f.result()

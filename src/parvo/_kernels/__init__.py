@@ -4,6 +4,7 @@ Public modules check their input and then call these. With ``NUMBA_DISABLE_JIT=1
 as plain Python (slowly), which makes them easy to step through.
 """
 
+import platform
 import threading
 
 import numba
@@ -74,3 +75,94 @@ def _claim_overload(counter):
     def impl(counter):
         return _claim(counter)
     return impl
+
+
+def _word_rmw(op):
+    # An intrinsic (counter, value) -> counter[0] before ``op`` (an LLVM atomicrmw operation:
+    # "add", "xchg") with value, sequentially consistent; counter (1,) int64.
+    @intrinsic
+    def rmw(typingctx, counter, value):
+        if not (isinstance(counter, types.Array) and counter.dtype == types.int64
+                and counter.ndim == 1 and isinstance(value, types.Integer)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            a = context.make_array(sig.args[0])(context, builder, args[0])
+            ptr = cgutils.get_item_pointer(context, builder, sig.args[0], a,
+                                           [ir.Constant(ir.IntType(64), 0)])
+            v = context.cast(builder, args[1], sig.args[1], types.int64)
+            return builder.atomic_rmw(op, ptr, v, "seq_cst")
+
+        return types.int64(counter, value), codegen
+
+    return rmw
+
+
+_atomic_add, _exchange = _word_rmw("add"), _word_rmw("xchg")
+_X86 = platform.machine().lower() in ("x86_64", "amd64", "i386", "i686", "x86")
+
+
+@intrinsic
+def _pause_hint(typingctx):
+    # The x86 spin-wait hint (PAUSE): a waiting loop leaves the core's resources to the
+    # thread beside it, and uses less power. Nothing elsewhere.
+    def codegen(context, builder, sig, args):
+        if _X86:
+            fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), []),
+                                                "llvm.x86.sse2.pause")
+            builder.call(fn, [])
+        return context.get_dummy_value()
+
+    return types.none(), codegen
+
+
+# The word operations of wait_for_change and publish, as plain Python (NUMBA_DISABLE_JIT=1,
+# where the GIL orders them) and, in compiled code, as atomic instructions.
+
+def _read_word(word):
+    return word[0]
+
+
+def _set_word(word, value):
+    word[0] = value
+
+
+def _pause():
+    pass
+
+
+@overload(_read_word, inline="always")
+def _read_word_overload(word):
+    return lambda word: _atomic_add(word, 0)
+
+
+@overload(_set_word, inline="always")
+def _set_word_overload(word, value):
+    def impl(word, value):
+        _exchange(word, value)
+    return impl
+
+
+@overload(_pause, inline="always")
+def _pause_overload():
+    def impl():
+        _pause_hint()
+    return impl
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def wait_for_change(word, value, spins):
+    """Whether word[0] ((1,) int64, written by another thread) differs from ``value`` within
+    ``spins`` reads of it: the waiting loop of :mod:`parvo.lanes`, without the GIL."""
+    for _ in range(spins):
+        if _read_word(word) != value:
+            return True
+        _pause()
+    return False
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def publish(word, value):
+    """word[0] = value, atomically, after every write this thread made before (for the
+    thread that waits on it in :func:`wait_for_change`)."""
+    _set_word(word, value)
