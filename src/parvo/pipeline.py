@@ -356,11 +356,13 @@ def _kernels_before_visibility():
                               f64, i64, a(f64, 2), a(f64, 2), a(i64, 2), a(i64, 1))),
         (raster._windows, lanes + (a(f32, 2),) + (f64,) * 6 + (a(f64, 1),) * 4
          + (a(i64, 1),) * 2),
-        (raster.count_drawn, lanes + (a(i64, 1), a(i64, 1), a(i64, 2), b, i64, a(i64, 1))),
+        (raster.count_drawn, lanes + (a(i64, 1), a(i64, 1), a(i64, 2), b, i64, a(i64, 1),
+                                      a(i64, 1))),
         (raster.setup_triangles, lanes + (a(f64, 1),) * 4 + (a(i64, 1),) * 2
          + (a(i64, 2), b) + (i64,) * 5 + (a(i64, 1), a(i64, 2), a(i64, 2), a(f64, 2),
                                           a(f64, 2), a(i64, 2), a(i64, 1), a(i64, 1),
-                                          a(i64, 2), a(b, 1), a(i32, 2), a(f64, 2), a(i64, 1))),
+                                          a(i64, 2), a(b, 1), a(i32, 2), a(f64, 2), a(i64, 1),
+                                          a(i64, 1))),
         (raster.bin_lanes, lanes + (a(i32, 2), a(i64, 1), i64, a(i64, 2), a(i64, 1), b)),
         (raster.resolve_visibility, lanes + (a(i64, 2), a(i64, 2), a(f64, 2), a(i64, 1),
                                              a(i64, 2), a(f64, 2), a(i32, 2), a(i64, 1),

@@ -111,12 +111,12 @@ def setup_triangles(position, triangles, state, fb_size):
     # Small draws on this thread alone: waking the pool's threads costs more than the work.
     threads = None if len(tris) >= SERIAL_SETUP_BELOW else 1
     in_lanes(_k.count_drawn, per_vertex[4], per_vertex[5], tris, state.front_ccw, state.cull,
-             row, threads=threads)
+             row, np.zeros(1, np.int64), threads=threads)
     T = int(row.sum())
     row[1:] = np.cumsum(row[:-1])  # each block's first row of the outputs
     row[0] = 0
     in_lanes(_k.setup_triangles, *per_vertex, tris, state.front_ccw, state.cull, sx0, sy0, sx1,
-             sy1, row, *out, threads=threads)
+             sy1, row, *out, np.zeros(1, np.int64), threads=threads)
     X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src = (a[:T] for a in out)
     ntx, nty = -(-width // TILE), -(-height // TILE)
     start, tile_tris = bin_triangles(bbox, area, ntx, nty, threads)

@@ -89,15 +89,19 @@ def _drawn(XV, YV, a, b, c, front_ccw, cull):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def count_drawn(lane0, step, XV, YV, tris, front_ccw, cull, row):
+def count_drawn(lane0, step, XV, YV, tris, front_ccw, cull, row, claims):
     """The first pass of triangle setup: row[k] = how many triangles of block k of the
-    LANES blocks of ``tris`` are drawn (not degenerate, not culled), for the blocks k =
-    lane0, lane0 + step, ... (call it from ``step`` threads, lane0 = 0 .. step - 1; it
-    releases the GIL). Then row is turned into each block's first row of the outputs (the
-    sum of the counts before it) for :func:`setup_triangles`."""
+    LANES blocks of ``tris`` are drawn (not degenerate, not culled), each block taken by the
+    next thread free (:func:`claim` on ``claims``, (1,) int64 zero; call it from ``step``
+    threads, lane0 = 0 .. step - 1; it releases the GIL). Then row is turned into each
+    block's first row of the outputs (the sum of the counts before it) for
+    :func:`setup_triangles`."""
     N = tris.shape[0]
     size = (N + LANES - 1) // LANES
-    for k in range(lane0, LANES, step):
+    while True:
+        k = claim(claims)
+        if k >= LANES:
+            break
         count = 0
         for n in range(k * size, min(N, (k + 1) * size)):
             count += _drawn(XV, YV, tris[n, 0], tris[n, 1], tris[n, 2], front_ccw, cull)[1]
@@ -106,10 +110,11 @@ def count_drawn(lane0, step, XV, YV, tris, front_ccw, cull, row):
 
 @njit(cache=True, nogil=True, _nrt=False)
 def setup_triangles(lane0, step, xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1,
-                    sy1, row, X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src):
-    """Triangle setup: facing, culling, bounding boxes, barycentric planes; blocks lane0,
-    lane0 + step, ... of the LANES blocks of ``tris`` (as :func:`count_drawn`, whose row
-    it takes).
+                    sy1, row, X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src,
+                    claims):
+    """Triangle setup: facing, culling, bounding boxes, barycentric planes; the LANES blocks
+    of ``tris``, each taken by the next thread free (as :func:`count_drawn`, whose row it
+    takes; ``claims`` (1,) int64 zero).
 
     Takes the per-vertex results of :func:`window_coords`. Only the triangles drawn (not
     degenerate, not culled) get a row, in primitive order; ``src`` gives each one's index in
@@ -126,7 +131,10 @@ def setup_triangles(lane0, step, xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, 
     """
     N = tris.shape[0]
     size = (N + LANES - 1) // LANES
-    for k in range(lane0, LANES, step):
+    while True:
+        k = claim(claims)
+        if k >= LANES:
+            break
         t = row[k]
         for n in range(k * size, min(N, (k + 1) * size)):
             t += _setup_one(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, n,
