@@ -137,15 +137,17 @@ def bin_triangles(bbox, area, ntx, nty, threads=None):
     from .pipeline import in_lanes, pool_threads  # (pipeline imports this module)
 
     step = pool_threads() if threads is None else threads
-    bins = np.zeros((step, ntx * nty), np.int64)
+    # Blocks of triangles: a few a thread, taken by the next thread free (one alone).
+    bins = np.zeros((1 if step == 1 else 4 * step, ntx * nty), np.int64)
     in_lanes(_k.bin_lanes, bbox, area, ntx, bins, np.empty(0, np.int64), False,
-             threads=step)
+             np.zeros(1, np.int64), threads=step)
     start = np.zeros(ntx * nty + 1, np.int64)
     np.cumsum(bins.sum(axis=0), out=start[1:])
     # Each block's first place in each tile: the tile's start, then the blocks before it.
     bins = start[:-1] + (np.cumsum(bins, axis=0) - bins)
     tris = np.empty(start[-1], np.int64)
-    in_lanes(_k.bin_lanes, bbox, area, ntx, bins, tris, True, threads=step)
+    in_lanes(_k.bin_lanes, bbox, area, ntx, bins, tris, True, np.zeros(1, np.int64),
+             threads=step)
     return start, tris
 
 

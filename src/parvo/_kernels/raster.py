@@ -219,20 +219,31 @@ def window_depth(Z, t, l1, l2):
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def bin_lanes(lane0, step, bbox, area, ntx, bins, tris, place):
-    """Lists of triangles per TILE x TILE tile, in primitive order, made in two passes of
-    ``step`` lanes: lane k takes block k of ``step`` equal blocks of the triangles (call it
-    from ``step`` threads, lane0 = 0 .. step - 1; it releases the GIL).
+def bin_lanes(lane0, step, bbox, area, ntx, bins, tris, place, claims):
+    """Lists of triangles per TILE x TILE tile, in primitive order, made in two passes over
+    the B = bins.shape[0] equal blocks of the triangles, each block taken by the next thread
+    free (:func:`claim` on ``claims``, (1,) int64 zero; call it from ``step`` threads, lane0
+    = 0 .. step - 1; it releases the GIL).
 
     First pass (``place`` False): bins[k, i] += how many of block k's triangles touch tile i
-    (bins (step, ntiles) int64 zeros). Second (``place`` True): bins[k, i] is where block k's
+    (bins (B, ntiles) int64 zeros). Second (``place`` True): bins[k, i] is where block k's
     first triangle in tile i goes in ``tris``, the tile's start plus the counts of the blocks
     before (advanced as they are placed), so tile i's list is in primitive order.
     """
     T = bbox.shape[0]
-    size = (T + step - 1) // step
-    row = bins[lane0]
-    for t in range(lane0 * size, min(T, (lane0 + 1) * size)):
+    nb = bins.shape[0]
+    size = (T + nb - 1) // nb
+    while True:
+        k = claim(claims)
+        if k >= nb:
+            break
+        _bin_block(bbox, area, ntx, bins[k], tris, place, k * size, min(T, (k + 1) * size))
+
+
+@njit(cache=True, inline="always")
+def _bin_block(bbox, area, ntx, row, tris, place, t0, t1):
+    # bin_lanes for the triangles t0 .. t1 - 1 of one block, its row of bins ``row``.
+    for t in range(t0, t1):
         if area[t] == 0 or bbox[t, 0] > bbox[t, 2] or bbox[t, 1] > bbox[t, 3]:
             continue
         x0, x1 = bbox[t, 0] // TILE, bbox[t, 2] // TILE
