@@ -77,6 +77,18 @@ def _claim_overload(counter):
     return impl
 
 
+@njit(cache=True, inline="always")
+def claim_block(claims, blocks, n):
+    """(k, start, stop): the next block k of the ``blocks`` equal blocks of 0 .. n - 1 that
+    no thread has taken (:func:`claim` on ``claims``), its elements start .. stop - 1; k = -1
+    when none is left."""
+    k = claim(claims)
+    if k >= blocks:
+        return -1, 0, 0
+    size = (n + blocks - 1) // blocks
+    return k, k * size, min(n, (k + 1) * size)
+
+
 def _word_rmw(op):
     # An intrinsic (counter, value) -> counter[0] before ``op`` (an LLVM atomicrmw operation:
     # "add", "xchg") with value, sequentially consistent; counter (1,) int64.

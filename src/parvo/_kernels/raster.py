@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from . import claim, lane_span, lanes_for, njit
+from . import claim, claim_block, lane_span, lanes_for, njit
 
 SUBPIXEL_BITS = 8
 ONE = 1 << SUBPIXEL_BITS
@@ -96,14 +96,12 @@ def count_drawn(lane0, step, XV, YV, tris, front_ccw, cull, row, claims):
     threads, lane0 = 0 .. step - 1; it releases the GIL). Then row is turned into each
     block's first row of the outputs (the sum of the counts before it) for
     :func:`setup_triangles`."""
-    N = tris.shape[0]
-    size = (N + LANES - 1) // LANES
     while True:
-        k = claim(claims)
-        if k >= LANES:
+        k, n0, n1 = claim_block(claims, LANES, tris.shape[0])
+        if k < 0:
             break
         count = 0
-        for n in range(k * size, min(N, (k + 1) * size)):
+        for n in range(n0, n1):
             count += _drawn(XV, YV, tris[n, 0], tris[n, 1], tris[n, 2], front_ccw, cull)[1]
         row[k] = count
 
@@ -129,14 +127,12 @@ def setup_triangles(lane0, step, xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, 
     [sx0, sx1) x [sy0, sy1) (empty: x0 > x1), bary (T, 6) float64 barycentric planes (see
     ``barycentrics``) and src (T,) int64.
     """
-    N = tris.shape[0]
-    size = (N + LANES - 1) // LANES
     while True:
-        k = claim(claims)
-        if k >= LANES:
+        k, n0, n1 = claim_block(claims, LANES, tris.shape[0])
+        if k < 0:
             break
         t = row[k]
-        for n in range(k * size, min(N, (k + 1) * size)):
+        for n in range(n0, n1):
             t += _setup_one(xw, yw, zw, iw, XV, YV, tris, front_ccw, cull, sx0, sy0, sx1, sy1, n,
                             t, X, Y, Z, IW, vid, prov, area, bias, front, bbox, bary, src)
 
@@ -230,14 +226,11 @@ def bin_lanes(lane0, step, bbox, area, ntx, bins, tris, place, claims):
     first triangle in tile i goes in ``tris``, the tile's start plus the counts of the blocks
     before (advanced as they are placed), so tile i's list is in primitive order.
     """
-    T = bbox.shape[0]
-    nb = bins.shape[0]
-    size = (T + nb - 1) // nb
     while True:
-        k = claim(claims)
-        if k >= nb:
+        k, t0, t1 = claim_block(claims, bins.shape[0], bbox.shape[0])
+        if k < 0:
             break
-        _bin_block(bbox, area, ntx, bins[k], tris, place, k * size, min(T, (k + 1) * size))
+        _bin_block(bbox, area, ntx, bins[k], tris, place, t0, t1)
 
 
 @njit(cache=True, inline="always")
