@@ -243,3 +243,18 @@ def test_draws_from_several_threads_at_once_give_the_one_thread_image(threads):
     with ThreadPoolExecutor(3) as pool:
         images = list(pool.map(lambda _: _scene(_textured)[0].color, range(6)))
     assert all(np.array_equal(one.color, im) for im in images)
+
+
+def test_a_pool_whose_threads_sleep_at_once_runs_every_lane(threads):
+    from parvo import lanes
+
+    pool = lanes.LanePool(3)
+    pool.spins = 0  # (as with lanes.SPIN_SECONDS = 0): no waiting, each kernel wakes them
+    for _ in range(20):
+        seen = []
+        assert pool.run(_lanes_seen, (seen, True))
+        assert sorted(s[:2] for s in seen) == [(0, 3), (1, 3), (2, 3)]
+    done = []
+    with pytest.raises(ValueError, match="lane 2"):
+        pool.run(_fails_in_lane, (2, done))
+    assert sorted(done) == [0, 1, 2]

@@ -21,7 +21,8 @@ from contextlib import contextmanager
 
 import numpy as np
 
-#: How long an idle thread of the pool waits for the next kernel before it sleeps.
+#: How long an idle thread of the pool waits for the next kernel before it sleeps (read when
+#: the pool is made, at the first kernel on more than one thread; 0: it sleeps at once).
 SPIN_SECONDS = 0.002
 
 _POOLS = {}  # threads -> LanePool
@@ -39,7 +40,7 @@ def _spins():
         t = time.perf_counter()
         wait_for_change(word, 0, n)
         t = max(time.perf_counter() - t, 1e-7)
-        _SPINS.append(max(1000, int(n * SPIN_SECONDS / t)))
+        _SPINS.append(max(1000, int(n * SPIN_SECONDS / t)) if SPIN_SECONDS > 0 else 0)
     return _SPINS[0]
 
 
@@ -85,7 +86,8 @@ class LanePool:
             finally:
                 for lane in range(1, self.threads):
                     done = self.done[lane, :1]
-                    if done[0] != number and not wait_for_change(done, number - 1, self.spins):
+                    if done[0] != number and (self.spins == 0 or
+                                              not wait_for_change(done, number - 1, self.spins)):
                         with self.finishing:
                             self.finishing.wait_for(lambda: done[0] == number)
                 self.job = None
