@@ -76,7 +76,6 @@ class LanePool:
             return False
         try:
             self.job = (kernel, args)
-            self.errors = [None] * self.threads
             number = int(self.posted[0]) + 1
             with self.posting:
                 publish(self.posted, number)
@@ -86,8 +85,7 @@ class LanePool:
             finally:
                 for lane in range(1, self.threads):
                     done = self.done[lane, :1]
-                    if done[0] != number and (self.spins == 0 or
-                                              not wait_for_change(done, number - 1, self.spins)):
+                    if done[0] != number and not wait_for_change(done, number - 1, self.spins):
                         with self.finishing:
                             self.finishing.wait_for(lambda: done[0] == number)
                 self.job = None
@@ -95,7 +93,7 @@ class LanePool:
                 if err is not None:
                     raise err
         finally:
-            self.errors = [None] * self.threads
+            self.errors = [None] * self.threads  # (for the next kernel; no tracebacks kept)
             self.busy.release()
         return True
 
@@ -113,7 +111,7 @@ class LanePool:
         seen = 0
         while True:
             spins = 0 if _RESTING[0] else self.spins
-            if spins == 0 or not wait_for_change(self.posted, seen, spins):
+            if not wait_for_change(self.posted, seen, spins):
                 with self.posting:
                     nudges = self.nudges
                     self.sleeping += 1

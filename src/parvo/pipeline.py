@@ -16,14 +16,13 @@ from functools import partial
 
 import numpy as np
 
+from . import lanes
 from .assembly import assemble_triangles
 from .clipping import clip_triangles
 from .errors import ParvoError, ShaderError, ShapeError
 from .fragment import BUILTINS, Fragments, colour_error, run_fragment_shader
 from .framebuffer import Framebuffer
 from .interpolation import frag_coords, interpolate
-from . import lanes
-from .lanes import lane_pool
 from .jit import compile_fragment_shader, fragment_inputs, uniform_inputs
 from .per_fragment import apply_fragment_ops, clear_uncovered, write_visible
 from .program import Inputs, Program
@@ -615,7 +614,7 @@ def in_lanes(kernel, *args, threads=None):
     loop, whose body Numba compiles far more slowly. While the pool runs another kernel (of
     another thread, or of a lane's work), all the lanes run on this thread."""
     step = pool_threads() if threads is None else threads
-    if step == 1 or not lane_pool(step).run(kernel, args):
+    if step == 1 or not lanes.lane_pool(step).run(kernel, args):
         kernel(0, 1, *args)
 
 

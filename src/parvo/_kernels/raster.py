@@ -260,10 +260,8 @@ def _tile_span(bbox, t, tx0, ty0):
 @njit(cache=True, inline="always")
 def block_ids(vis, qx, qy, ids):
     """ids (4,) = the triangles vis shows at the 2x2 block (qx, qy); -1 outside the buffer."""
-    H, W = vis.shape
     for k in range(4):
-        x, y = qx + (k & 1), qy + (k >> 1)
-        ids[k] = vis[y, x] if (x < W and y < H) else -1
+        ids[k] = _shown(vis, qx + (k & 1), qy + (k >> 1))
 
 
 @njit(cache=True, inline="always")
@@ -599,7 +597,6 @@ def _block_quads(ids, qx, qy, n, write, tri, qxs, qys, mask):
 @njit(cache=True, inline="always")
 def _edge_quads(vis, qy, tx0, tx1, n, write, tri, qxs, qys, mask):
     # _tile_quads' blocks of row qy at the buffer's top or right edge (past it: none).
-    H, W = vis.shape
     for qx in range(tx0, tx1, 2):
         ids = (_shown(vis, qx, qy), _shown(vis, qx + 1, qy), _shown(vis, qx, qy + 1),
                _shown(vis, qx + 1, qy + 1))
